@@ -119,7 +119,7 @@ def test_help_mentions_units():
 def test_blown_up_case_saves_last_good_state_beside_the_output(tmp_path):
     """The simulate command's recovery path: the recorders' last good state goes to NAME.partial.nc."""
     from retrogressive.cases import FailureCase, run_case
-    from retrogressive.solver.cli import _save_partial
+    from retrogressive.cli.simulate import _save_partial
 
     unstable = SolverOptions()
     object.__setattr__(unstable, "cfl", 5.0)  # far beyond the stable limit, bypassing validation

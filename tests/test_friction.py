@@ -14,7 +14,7 @@ from retrogressive.errors import DomainError
 from retrogressive.analysis.velocity_profile import surface_to_mean_ratio
 from retrogressive.exact import bounds, solve_wave
 from retrogressive.friction import glass_ballotini_2019, material, pouliquen_forterre_2002
-from retrogressive.friction.fitting import FitReport, fit_beta_star, fit_stop_start
+from retrogressive.fitting import FitReport, fit_beta_star, fit_stop_start
 
 LAW = glass_ballotini_2019()
 RAD = math.radians

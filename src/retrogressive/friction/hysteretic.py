@@ -43,7 +43,7 @@ class HystereticFriction:
     """Non-monotonic basal friction with static, intermediate and dynamic regimes (3.6)–(3.8).
 
     All fields are SI: angles in radians, lengths in metres.  Use :meth:`from_degrees` to build
-    one from angles in degrees, or :mod:`retrogressive.friction.fitting` to fit one to measured
+    one from angles in degrees, or :mod:`retrogressive.fitting` to fit one to measured
     h_stop / h_start curves.
     """
 

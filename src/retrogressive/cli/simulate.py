@@ -1,4 +1,4 @@
-"""The ``retrogressive simulate`` command (registered in :mod:`retrogressive.cli`)."""
+"""The ``retrogressive simulate`` command (registered in :mod:`retrogressive.cli.app`)."""
 
 from __future__ import annotations
 
@@ -11,6 +11,7 @@ import click
 
 from ..errors import ConfigError, SimulationBlowUp
 from ..units import parse_length
+from ._common import json_safe
 
 
 @click.command("simulate")
@@ -88,8 +89,6 @@ def simulate_command(config, angle, h0, length, layer_end, cells, t_end, perturb
     write_netcdf(result.dataset, out)
     summary = result.summary() | {"output": str(out)}
     if as_json:
-        from ..cli import json_safe
-
         click.echo(json.dumps(json_safe(summary)))
     else:
         _print_summary(summary)

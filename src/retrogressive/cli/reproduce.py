@@ -23,7 +23,7 @@ import click
 def reproduce_command(out_dir: Path, quick: bool, force: bool, as_json: bool, progress: bool | None) -> None:
     """Reproduce figures 6-13 and movies 5-6 of Russell et al. (2019) and write report.html."""
     from ..errors import ConfigError
-    from .reproduce import reproduce
+    from ..figures.reproduce import reproduce
 
     if out_dir.exists() and not out_dir.is_dir():
         raise ConfigError(f"--out {str(out_dir)!r} exists and is not a folder")
@@ -32,7 +32,7 @@ def reproduce_command(out_dir: Path, quick: bool, force: bool, as_json: bool, pr
     if as_json:
         click.echo(json.dumps(report, indent=2, ensure_ascii=False))
         return
-    from .report import summary_lines
+    from ..figures.report import summary_lines
 
     for line in summary_lines(report["table"]):
         click.echo(line)

@@ -19,8 +19,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.optimize import least_squares
 
-from ..errors import DomainError
-from .hysteretic import HystereticFriction
+from .errors import DomainError
+from .friction.hysteretic import HystereticFriction
 
 __all__ = ["FitReport", "fit_stop_start", "fit_beta_star"]
 
@@ -183,7 +183,7 @@ def fit_beta_star(
     inside the existence domain: h0 ≥ h0_min = β*/((1 − β*)β) h_stop(ζ) (5.19) gives
     β* ≤ q/(1 + q) with q = β h0/h_stop(ζ).  Every other parameter of ``law`` is kept.
     """
-    from ..exact import bounds, solve_wave  # the exact solution depends on this package, not vice versa
+    from .exact import bounds, solve_wave
 
     zeta_arr = np.asarray(zeta, dtype=float).reshape(-1)
     h0_arr = np.asarray(h0, dtype=float).reshape(-1)

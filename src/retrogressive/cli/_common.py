@@ -1,0 +1,185 @@
+"""Pieces shared by every command: unit-aware parameter types, the friction-law options, JSON and
+table output, and the error handling that turns user errors into one line and exit status 2.
+
+A new subcommand is a module of this package holding one decorated function::
+
+    @click.command()
+    @law_options
+    @json_option
+    def mycommand(law, material, as_json): ...
+
+registered in :mod:`retrogressive.cli.app`.  Nothing outside :mod:`retrogressive.cli` imports
+this package.
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+import math
+import sys
+from typing import Any, Callable, Iterable
+
+import click
+
+from ..errors import DomainError, RetrogressiveError
+from ..friction import HystereticFriction, MATERIALS, material as material_law
+from ..units import parse_length
+
+DEFAULT_MATERIAL = "glass_ballotini_2019"
+EXIT_USAGE = 2
+
+
+class LengthType(click.ParamType):
+    """A positive thickness: ``1mm``, ``0.1cm``, ``0.001m``, ``950um``; a bare number means mm.  Returns metres."""
+
+    name = "LENGTH"
+
+    def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> float:
+        if isinstance(value, float):
+            return value
+        label = param.name if param is not None and param.name else "length"
+        try:
+            metres = parse_length(str(value), default_unit="mm", name=label)
+        except DomainError as exc:
+            message = str(exc)
+            if "finite" in message:  # nan / inf: say what is valid
+                message = f"{label} {value!r} must be a finite thickness > 0 (a bare number means mm)"
+            self.fail(message, param, ctx)
+        if not metres > 0:
+            self.fail(f"{label} {value!r} must be a thickness > 0 (a bare number means mm)", param, ctx)
+        return metres
+
+
+class AngleType(click.ParamType):
+    """A slope angle in degrees, strictly between 0 and 90.  Returns radians."""
+
+    name = "DEGREES"
+
+    def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> float:
+        try:
+            degrees = float(value)
+        except (TypeError, ValueError):
+            self.fail(f"{value!r} is not an angle in degrees (e.g. 27.5)", param, ctx)
+        if not (math.isfinite(degrees) and 0.0 < degrees < 90.0):
+            self.fail(f"angle {value!r} deg must lie in (0, 90) deg", param, ctx)
+        return math.radians(degrees)
+
+
+LENGTH = LengthType()
+ANGLE = AngleType()
+
+json_option = click.option(
+    "--json", "as_json", is_flag=True,
+    help="Print one JSON object of SI values (metres, m/s, radians; angles also in degrees) instead of a table. "
+         "NaN and infinity are written as null.",
+)
+
+
+def law_options(func: Callable[..., Any]) -> Callable[..., Any]:
+    """Add ``--material``, ``--kappa`` and ``--beta-star`` and pass the resulting ``law`` and ``material``."""
+
+    @click.option("--material", default=DEFAULT_MATERIAL, show_default=True, metavar="NAME",
+                  help=f"Friction-law preset: {', '.join(MATERIALS)}.")
+    @click.option("--kappa", type=float, default=None, metavar="K",
+                  help="Override the interpolation exponent kappa of the intermediate regime (3.7).")
+    @click.option("--beta-star", "beta_star", type=float, default=None, metavar="B",
+                  help="Override beta*, the Froude number of the intermediate/dynamic transition.")
+    @functools.wraps(func)
+    def wrapper(*args: Any, material: str, kappa: float | None, beta_star: float | None, **kwargs: Any) -> Any:
+        law = build_law(material, kappa=kappa, beta_star=beta_star)
+        return func(*args, law=law, material=material, **kwargs)
+
+    return wrapper
+
+
+def build_law(material: str, *, kappa: float | None = None, beta_star: float | None = None) -> HystereticFriction:
+    """The named preset with optional overrides (each validated by the law itself)."""
+    law = material_law(material)
+    changes: dict[str, float] = {}
+    if kappa is not None:
+        changes["kappa"] = kappa
+    if beta_star is not None:
+        changes["beta_star"] = beta_star
+    return law.replace(**changes) if changes else law
+
+
+def law_summary(law: HystereticFriction, material: str) -> dict[str, Any]:
+    return {"material": material, "kappa": law.kappa, "beta_star": law.beta_star}
+
+
+def json_safe(value: Any) -> Any:
+    """Recursively turn non-finite floats into None and numpy scalars into Python numbers."""
+    if isinstance(value, dict):
+        return {k: json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [json_safe(v) for v in value]
+    if hasattr(value, "item") and callable(value.item):
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def emit(data: dict[str, Any], as_json: bool, rows: Iterable[tuple[str, str]], title: str) -> None:
+    """Print ``data`` as JSON, or ``rows`` of (label, formatted value) as an aligned table."""
+    if as_json:
+        click.echo(json.dumps(json_safe(data), indent=2, allow_nan=False))
+        return
+    rows = list(rows)
+    width = max(len(label) for label, _ in rows)
+    click.echo(title)
+    for label, text in rows:
+        click.echo(f"  {label:<{width}}  {text}")
+
+
+def fmt_mm(metres: float, digits: int = 4) -> str:
+    if not math.isfinite(metres):
+        return "inf" if metres > 0 else "n/a"
+    return f"{metres * 1e3:.{digits}f} mm"
+
+
+def fmt_cm_s(speed: float, digits: int = 3) -> str:
+    return f"{speed * 1e2:.{digits}f} cm/s" if math.isfinite(speed) else "n/a"
+
+
+def display_degrees(radians: float) -> float:
+    """Degrees rounded to 12 significant digits, so that 24 deg in gives 24.0 out, not 24.000000000000004."""
+    return float(f"{math.degrees(radians):.12g}")
+
+
+def fmt_deg(radians: float, digits: int = 4) -> str:
+    return f"{math.degrees(radians):.{digits}f} deg"
+
+
+def fail(message: str) -> None:
+    """Print ``error: message`` as one line on stderr and exit with status 2."""
+    click.echo(f"error: {' '.join(str(message).split())}", err=True)
+    sys.exit(EXIT_USAGE)
+
+
+class RetrogressiveGroup(click.Group):
+    """A click group whose user errors end in one ``error: ...`` line and exit status 2."""
+
+    def main(  # type: ignore[override]
+        self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra,
+    ):
+        if not standalone_mode:
+            return super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
+        try:
+            rv = super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
+        except click.exceptions.NoArgsIsHelpError as exc:  # bare `retrogressive`: show the help
+            exc.show()
+            sys.exit(exc.exit_code)
+        except click.ClickException as exc:
+            fail(exc.format_message())
+        except RetrogressiveError as exc:
+            fail(str(exc))
+        except click.Abort:
+            fail("aborted")
+        except KeyboardInterrupt:
+            click.echo("interrupted", err=True)
+            sys.exit(130)
+        sys.exit(rv if isinstance(rv, int) else 0)
+
+

@@ -1,0 +1,29 @@
+"""The ``retrogressive`` command group; each subcommand lives in a module of its own."""
+
+from __future__ import annotations
+
+import click
+
+from .. import __version__
+from ._common import RetrogressiveGroup
+from .bounds import bounds_command
+from .reproduce import reproduce_command
+from .simulate import simulate_command
+from .wave import wave
+
+
+@click.group(cls=RetrogressiveGroup, no_args_is_help=True, context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(__version__, "--version", prog_name="retrogressive")
+def main() -> None:
+    """Retrogressive failure of a static granular layer (Russell et al. 2019, J. Fluid Mech. 869).
+
+    Thicknesses take a unit (1mm, 0.1cm, 0.001m, 950um); a bare number means millimetres.
+    Angles are slope inclinations in degrees.  Output is SI with --json, and mm, cm/s and degrees
+    otherwise.  Bad input ends with exit status 2 and a one-line "error: ..." message.
+    """
+
+
+
+
+for _command in (wave, bounds_command, simulate_command, reproduce_command):
+    main.add_command(_command)

@@ -1,0 +1,40 @@
+"""``retrogressive wave``: the exact travelling wave of section 5."""
+
+from __future__ import annotations
+
+import click
+
+from ..friction import HystereticFriction
+from ._common import ANGLE, LENGTH, display_degrees, emit, fmt_cm_s, fmt_deg, fmt_mm, json_option, law_options, law_summary
+
+
+@click.command()
+@click.option("--angle", type=ANGLE, required=True, help="Slope angle zeta in degrees.")
+@click.option("--h0", type=LENGTH, required=True,
+              help="Thickness of the static layer, e.g. 1mm or 0.001m; a bare number means mm.")
+@click.option("--lambda", "lam", type=float, default=2.45, show_default=True,
+              help="Velocity-profile parameter lambda of (4.1) for the surface velocity u_s (4.2).")
+@law_options
+@json_option
+def wave(angle: float, h0: float, lam: float, law: HystereticFriction, material: str, as_json: bool) -> None:
+    """The exact retrogressive travelling wave (section 5): critical point, speed and far field."""
+    from ..exact import solve_wave
+
+    sol = solve_wave(law, angle, h0)
+    u_s = sol.surface_velocity(lam)
+    data = sol.to_dict(json_safe=False)
+    data.update(angle_deg=display_degrees(angle), u_s=u_s, **{"lambda": lam}, **law_summary(law, material))
+    far = (
+        f"h_inf = {fmt_mm(sol.h_inf)}, u_inf = {fmt_cm_s(sol.u_inf)}, Fr_inf = {sol.Fr_inf:.4f}"
+        if sol.has_far_field else "none: " + sol.note
+    )
+    rows = [
+        ("material", f"{material} (kappa = {law.kappa:g}, beta* = {law.beta_star:g})"),
+        ("slope angle", fmt_deg(angle, 3)),
+        ("static layer h0", f"{fmt_mm(h0)}  (waves exist for {fmt_mm(sol.h0_min)} <= h0 < {fmt_mm(sol.h0_max)})"),
+        ("critical point", f"h_c = {fmt_mm(sol.h_c)}, Fr_c = {sol.Fr_c:.5f}, u_c = {fmt_cm_s(sol.u_c)}"),
+        ("wave velocity u_w", f"{fmt_cm_s(sol.u_w)}  (upslope; |u_w| = {fmt_cm_s(sol.wave_speed)})"),
+        ("far field", far),
+        ("surface velocity u_s", f"{fmt_cm_s(u_s)}  (lambda = {lam:g}, eq. 4.2)"),
+    ]
+    emit(data, as_json, rows, "Retrogressive travelling wave (Russell et al. 2019, section 5)")
