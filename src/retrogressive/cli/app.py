@@ -9,6 +9,7 @@ from ._common import RetrogressiveGroup
 from .bounds import bounds_command
 from .reproduce import reproduce_command
 from .simulate import simulate_command
+from .sweep import sweep_command
 from .wave import wave
 
 
@@ -25,5 +26,5 @@ def main() -> None:
 
 
 
-for _command in (wave, bounds_command, simulate_command, reproduce_command):
+for _command in (wave, bounds_command, simulate_command, reproduce_command, sweep_command):
     main.add_command(_command)
