@@ -126,6 +126,8 @@ def _rows(s):
          f"{away:.1%} of {a['points_away_from_boundaries']}"),
         ("  wave or not", f"{a['wave_or_not_match_fraction']:.1%}"),
         ("worst speed error (domain)", worst_text),
+        ("  away from the boundaries", "n/a" if a["worst_speed_error_away_from_boundaries"] is None else
+         f"{a['worst_speed_error_away_from_boundaries']:.2%} (|relative error|)"),
     ]
     for m in a["mismatches"][:12]:
         where = "boundary" if m["on_boundary"] else "INTERIOR"

@@ -61,7 +61,7 @@ def _progress_bar(total: int, enabled: bool | None, desc: str, initial: int = 0)
 
 def execute(fn: Callable[..., Any], calls: Sequence[tuple], *, workers: int | None = None, scheduler: str | None = None,
             on_result: Callable[[Any], None] = lambda r: None, progress: bool | None = None, desc: str = "sweep",
-            initial: int = 0, key_prefix: str = "task") -> str:
+            initial: int = 0, key_prefix: str = "task", connect_timeout: float = 10.0) -> str:
     """Call ``fn(*args)`` for every ``args`` in ``calls``; pass each result to ``on_result`` as it arrives.
 
     Returns a description of the engine used.  Results arrive in completion order (in call order for
@@ -94,7 +94,7 @@ def execute(fn: Callable[..., Any], calls: Sequence[tuple], *, workers: int | No
                 engine = f"dask LocalCluster, {workers} worker process(es) x 1 thread"
             else:
                 try:
-                    client = Client(scheduler, timeout="10s")
+                    client = Client(scheduler, timeout=f"{connect_timeout}s")
                 except (OSError, TimeoutError, ValueError) as exc:
                     raise ConfigError(f"cannot reach the Dask scheduler at {scheduler!r}: {exc}") from None
                 engine = f"dask scheduler {scheduler}"
@@ -118,7 +118,8 @@ def execute(fn: Callable[..., Any], calls: Sequence[tuple], *, workers: int | No
 
 def run_sweep(spec: SweepSpec, store_path: str | os.PathLike, *, workers: int | None = None,
               scheduler: str | None = None, progress: bool | None = None,
-              task: Callable[[SweepSpec, int, int], dict[str, Any]] = run_point) -> SweepRun:
+              task: Callable[[SweepSpec, int, int], dict[str, Any]] = run_point,
+              connect_timeout: float = 10.0) -> SweepRun:
     """Run every point of ``spec`` that ``store_path`` does not hold yet, storing each as it finishes.
 
     A rerun after any interruption (Ctrl-C, ``kill -9``, a lost worker) redoes only the missing
@@ -131,7 +132,7 @@ def run_sweep(spec: SweepSpec, store_path: str | os.PathLike, *, workers: int | 
     reused = spec.size - len(missing)
     engine = execute(task, [(spec, i, j) for i, j in missing], workers=workers, scheduler=scheduler,
                      on_result=store.write, progress=progress, initial=reused,
-                     key_prefix=f"sweep-{store.digest}")
+                     key_prefix=f"sweep-{store.digest}", connect_timeout=connect_timeout)
     return SweepRun(store=store, computed=len(missing), reused=reused, wall_time=time.perf_counter() - started,
                     engine=engine)
 

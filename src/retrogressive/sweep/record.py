@@ -155,10 +155,13 @@ def provisional_outcome(dataset, summary: Mapping[str, Any], *, thresholds: Prov
         if speed is not None and speed > 0 and steadiness is not None and steadiness <= t.steadiness_max:
             return {**measures, "outcome": "retrogressive", "wave_speed": speed,
                     "reason": f"front climbs {climb * 1e3:.3g} mm at a steady speed (steadiness {steadiness:.2g})"}
-        shown = "undefined" if steadiness is None else f"{steadiness:.2g}"
+        if not moving[-1][in_layer].any():
+            why = "and stops: no steady wave"
+        else:
+            why = ("but not at a steady speed (steadiness "
+                   f"{'undefined' if steadiness is None else f'{steadiness:.2g}'} > {t.steadiness_max:g})")
         return {**measures, "outcome": "unsteady", "wave_speed": None,
-                "reason": f"front climbs {climb * 1e3:.3g} mm but not at a steady speed (steadiness {shown} "
-                          f"> {t.steadiness_max:g}, or it stops)"}
+                "reason": f"front climbs {climb * 1e3:.3g} mm {why}"}
     if runout >= t.runout_min or outflow > 0:
         return {**measures, "outcome": "downslope", "wave_speed": None,
                 "reason": f"front climbs only {climb * 1e3:.3g} mm (< {climb_min * 1e3:.3g} mm); material runs "
