@@ -296,3 +296,18 @@ def test_an_unreachable_scheduler_is_a_clear_error(tmp_path):
     with pytest.raises(ConfigError, match="cannot reach the Dask scheduler"):
         run_sweep(spec, tmp_path / "s.points", scheduler="tcp://127.0.0.1:9", progress=False,
                   connect_timeout=1.0)
+
+
+def test_ctrl_c_keeps_the_finished_points_and_says_how_to_resume(tmp_path):
+    proc = subprocess.Popen([sys.executable, "-m", "retrogressive", "sweep", "--angles", "26:28:4", "--h0",
+                             "0.6mm:1mm:2", "--cells", "1000", "--t-end", "0.3", "--workers", "0", "--out",
+                             str(tmp_path / "s.nc")], env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and not list((tmp_path / "s.points").glob("a*-h*.json")) and proc.poll() is None:
+        time.sleep(0.01)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert "run the same command again to resume" in err and "Traceback" not in err
+    assert not (tmp_path / "s.nc").exists()

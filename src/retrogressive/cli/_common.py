@@ -175,7 +175,10 @@ class RetrogressiveGroup(click.Group):
             fail(exc.format_message())
         except RetrogressiveError as exc:
             fail(str(exc))
-        except click.Abort:
+        except click.Abort as exc:
+            if isinstance(exc.__cause__, KeyboardInterrupt):  # click turns Ctrl-C into Abort
+                click.echo("interrupted", err=True)
+                sys.exit(130)
             fail("aborted")
         except KeyboardInterrupt:
             click.echo("interrupted", err=True)
