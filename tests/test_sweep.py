@@ -60,6 +60,7 @@ def test_ranges_parse_inclusive_with_units():
     ("angles", "30:24:5", "greater than START"),
     ("angles", "24:30:0", "0 points"),
     ("angles", "24:30:-3", "-3 points"),
+    ("angles", "24:30:1000000", "at most 10000"),
     ("angles", "24:30", "not a range"),
     ("angles", "24:30:2.5", "not an integer"),
     ("angles", "0:30:4", "(0, 90)"),

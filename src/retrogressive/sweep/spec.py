@@ -35,6 +35,9 @@ __all__ = [
     "canonical", "display_degrees",
 ]
 
+MAX_AXIS_POINTS = 10_000
+"""Most points on one axis of a sweep (a typo such as 24:30:1300000 would otherwise run for ever)."""
+
 RECORD_SCHEMA = 1
 """Version of the per-point record; part of the digest, so a store of an older layout is refused."""
 
@@ -167,6 +170,8 @@ def _split_range(text: str, option: str) -> tuple[str, str, int] | tuple[str]:
 def _linspace(start: float, stop: float, n: int, text: str, option: str, show: str) -> tuple[float, ...]:
     if n < 1:
         raise ConfigError(f"{option} {text!r} has {n} points; a sweep axis needs at least 1")
+    if n > MAX_AXIS_POINTS:
+        raise ConfigError(f"{option} {text!r} has {n} points; an axis takes at most {MAX_AXIS_POINTS}")
     if n == 1:
         if start != stop:
             raise ConfigError(f"{option} {text!r}: one point needs START = STOP (or give a single value)")
