@@ -79,6 +79,8 @@ def assemble(spec: SweepSpec, records: Iterable[dict[str, Any]], *, extra_attrs:
             value = rec.get(name)
             per_angle[name][i] = np.inf if (name == "h_start" and value is None) else _number(value)
         for name in codes:
+            if rec[name] not in OUTCOME_CODES:
+                raise ValueError(f"point ({i}, {j}) has {name} {rec[name]!r}, not one of {', '.join(OUTCOMES)}")
             codes[name][i, j] = OUTCOME_CODES[rec[name]]
         for name in TEXT:
             text[name][i, j] = str(rec.get(name) or "")
