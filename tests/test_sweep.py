@@ -27,7 +27,7 @@ from retrogressive.sweep import (
     PointStore, SweepSpec, assemble_store, compare_datasets, outcome_names, parse_angle_range, parse_thickness_range,
     run_sweep,
 )
-from retrogressive.sweep.compare import agreement, boundary_cells
+from retrogressive.sweep.compare import boundary_cells, paper_classes
 from retrogressive.sweep.record import exact_prediction, record_from_run
 from retrogressive.sweep.spec import load_sweep_config
 
@@ -179,6 +179,8 @@ def test_boundary_cells_mark_the_neighbours_of_a_line():
     pred = np.array([["a", "a", "a"], ["a", "a", "a"], ["b", "b", "b"]])
     near = boundary_cells(pred)
     assert near.tolist() == [[False, False, False], [True, True, True], [True, True, True]]
+    assert paper_classes(np.array(["static", "downslope", "unsteady", "retrogressive", "spontaneous"])).tolist() == [
+        "no wave", "no wave", "no wave", "retrogressive", "spontaneous"]
 
 
 # ---------------------------------------------------------------------------- engines
@@ -261,6 +263,7 @@ def test_cli_sweep_json_netcdf_and_figures(tmp_path):
     summary = json.loads(res.stdout)
     assert summary["points"] == 4 and summary["computed"] == 4 and summary["agreement"]["match_fraction"] == 1.0
     assert summary["agreement"]["worst_speed_error"]["relative_error"] < 0.15
+    assert summary["agreement"]["paper_lines"]["match_fraction"] == 1.0
     ds = xr.open_dataset(tmp_path / "s.nc")
     assert ds.outcome.shape == (2, 2) and ds.attrs["Conventions"] == "CF-1.10"
     ds.close()

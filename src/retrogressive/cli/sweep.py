@@ -125,6 +125,9 @@ def _rows(s):
         ("  away from the boundaries", "n/a (every point is next to one)" if away != away else
          f"{away:.1%} of {a['points_away_from_boundaries']}"),
         ("  wave or not", f"{a['wave_or_not_match_fraction']:.1%}"),
+        ("  paper's 3 classes", f"{a['paper_lines']['match_fraction']:.1%}; away from (5.18)-(5.19): "
+                                f"{a['paper_lines']['match_fraction_away_from_boundaries']:.1%} of "
+                                f"{a['paper_lines']['points_away_from_boundaries']}"),
         ("worst speed error (domain)", worst_text),
         ("  away from the boundaries", "n/a" if a["worst_speed_error_away_from_boundaries"] is None else
          f"{a['worst_speed_error_away_from_boundaries']:.2%} (|relative error|)"),

@@ -2,7 +2,10 @@
 
 A point is *on a boundary* when its grid cell straddles a line of the exact diagram: some of its
 (up to 8) neighbours on the sweep grid have another predicted outcome.  The agreement is quoted
-over all points and over the points away from the boundaries.
+over all points and over the points away from the boundaries, for the five outcomes (whose
+lines include our static/downslope split at h_stop) and for the paper's three classes
+(``paper_lines``: a steady wave between h0_min and h_start, spontaneous failure above h_start,
+no wave below h0_min), whose only lines are (5.18)-(5.19).
 """
 
 from __future__ import annotations
@@ -15,7 +18,7 @@ import xarray as xr
 
 from .dataset import outcome_names
 
-__all__ = ["agreement", "boundary_cells"]
+__all__ = ["agreement", "boundary_cells", "paper_classes"]
 
 
 def boundary_cells(predicted: np.ndarray) -> np.ndarray:
@@ -31,6 +34,12 @@ def boundary_cells(predicted: np.ndarray) -> np.ndarray:
             b = predicted[max(-di, 0):n + min(-di, 0), max(-dj, 0):m + min(-dj, 0)]
             near[max(di, 0):n + min(di, 0), max(dj, 0):m + min(dj, 0)] |= a != b
     return near
+
+
+def paper_classes(names: np.ndarray) -> np.ndarray:
+    """Outcomes on the paper's lines (5.18)-(5.19): a steady wave, spontaneous failure, or no wave."""
+    names = np.asarray(names, dtype=object)
+    return np.where(np.isin(names, ("retrogressive", "spontaneous", "failed")), names, "no wave")
 
 
 def agreement(ds: xr.Dataset) -> dict[str, Any]:
@@ -61,6 +70,10 @@ def agreement(ds: xr.Dataset) -> dict[str, Any]:
          "reason": str(ds["reason"].values[i, j])}
         for i, j in np.argwhere(~match)
     ]
+    # The paper's own lines only: wave (h0_min <= h0 < h_start), spontaneous (h0 >= h_start), or no wave.
+    sim3, pred3 = paper_classes(sim), paper_classes(pred)
+    match3 = sim3 == pred3
+    away3 = ~boundary_cells(pred3)
     return {
         "points": int(match.size),
         "matching": int(match.sum()),
@@ -72,6 +85,12 @@ def agreement(ds: xr.Dataset) -> dict[str, Any]:
         "worst_speed_error_away_from_boundaries": (float(np.nanmax(np.abs(rel[inside_away])))
                                                    if np.isfinite(rel[inside_away]).any() else None),
         "mean_abs_speed_error": float(np.nanmean(np.abs(rel))) if np.isfinite(rel).any() else None,
+        "paper_lines": {
+            "classes": "retrogressive / spontaneous / no wave (static, downslope, unsteady)",
+            "match_fraction": float(match3.mean()),
+            "points_away_from_boundaries": int(away3.sum()),
+            "match_fraction_away_from_boundaries": float(match3[away3].mean()) if away3.any() else math.nan,
+        },
         "confusion": confusion,
         "mismatches": mismatches,
         "outcome_source": str(ds.attrs.get("outcome_source", "")),
