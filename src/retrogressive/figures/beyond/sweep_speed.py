@@ -21,6 +21,8 @@ NAME = "sweep_speed"
 TITLE = "Figure 13a by simulation — simulated |u_w| contours over the exact ones"
 LEVELS_CM_S = np.arange(1.0, 21.0, 1.0)
 SIMULATED = "#1f5fbf"
+ANNOTATE_UP_TO = 25
+"""Sweeps with at most this many simulated waves get each speed (cm/s) printed beside its point."""
 
 
 def make(out_dir: Path, *, sweep, exact_points: int = 300, **_ignored) -> list[Path]:
@@ -52,6 +54,10 @@ def make(out_dir: Path, *, sweep, exact_points: int = 300, **_ignored) -> list[P
             ax.clabel(ss, fmt="%g", fontsize=6.5, inline_spacing=2, colors=SIMULATED)
         A, H = np.meshgrid(angles, h0)
         ax.plot(A[have], H[have], ".", color=SIMULATED, markersize=2.5, label="simulated points (steady wave)")
+        if np.count_nonzero(have) <= ANNOTATE_UP_TO:  # too few points for contours to say much: print the values
+            for a, h, v in zip(A[have], H[have], simulated[have]):
+                ax.annotate(f"{v:.2f}", (a, h), xytext=(2, 2), textcoords="offset points", fontsize=6,
+                            color=SIMULATED)
         ax.plot(zl, lower, color="black", ls=(0, (1, 1.5)), lw=1.3, label=r"$h_0^{min}$ (5.19)")
         ax.plot(zl, np.where(np.isfinite(upper), upper, np.nan), color=GREEN, lw=1.3, label=r"$h_0^{max}=h_{start}$ (5.18)")
         ax.plot([], [], color="black", lw=0.8, label=r"exact $|u_w|$ (cm/s)")
