@@ -21,7 +21,7 @@ import os
 import re
 import tomllib
 from dataclasses import dataclass, fields, is_dataclass, replace
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -266,7 +266,3 @@ def _axis_from_toml(value: Any, option: str, parse) -> tuple[float, ...]:
         return tuple(out)
     raise ConfigError(f"{option} = {value!r}: {_RANGE_HELP}, or a non-empty list of values")
 
-
-def axes_from_degrees(angles_deg: Sequence[float]) -> tuple[float, ...]:
-    """Degrees → radians (a convenience for scripts)."""
-    return tuple(math.radians(a) for a in angles_deg)
