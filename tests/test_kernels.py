@@ -18,6 +18,7 @@ def _both(problem, h, u, t_end):
 CASES = {
     "hysteretic-kappa1": dict(friction=glass_ballotini_2019(), zeta=27.5),
     "hysteretic-kappa1e-3": dict(friction=pouliquen_forterre_2002(), zeta=27.5),
+    "hysteretic-kappa0.1": dict(friction=glass_ballotini_2019().replace(kappa=0.1), zeta=27.5),
     "coulomb": dict(friction=CoulombFriction.from_degrees(20.0), zeta=27.5),
     "none": dict(friction=NoFriction(), zeta=10.0),
 }
@@ -53,10 +54,12 @@ def test_twin_agreement_periodic_and_inflow():
     assert np.abs(a.h - b.h).max() <= 1e-12 * a.h.max() and np.abs(a.u - b.u).max() <= 1e-12 * np.abs(a.u).max()
 
 
+@pytest.mark.parametrize("kappa", [1.0, 0.01])
 @pytest.mark.parametrize("left,right", [(Boundary.CLOSED, Boundary.OUTFLOW), (Boundary.PERIODIC, Boundary.PERIODIC)])
-def test_parallel_kernel_matches_numpy_twin(left, right):
+def test_parallel_kernel_matches_numpy_twin(left, right, kappa):
     grid = Grid(x_min=0.0, x_max=0.04, cells=300)
-    problem = Problem(grid=grid, zeta=math.radians(27.5), friction=glass_ballotini_2019(), left=left, right=right)
+    law = glass_ballotini_2019().replace(kappa=kappa)
+    problem = Problem(grid=grid, zeta=math.radians(27.5), friction=law, left=left, right=right)
     if left is Boundary.PERIODIC:
         x = grid.centres
         h, u = 1e-3 * (1.0 + 0.3 * np.sin(2 * np.pi * x / 0.04)), np.zeros(300)

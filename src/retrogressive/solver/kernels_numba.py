@@ -11,7 +11,9 @@ import math
 
 import numba as nb
 
-from .kernels_numpy import CFL, CLOSED, COULOMB, DX, EPS, G_COS, G_SIN, INFLOW, LAW, NO_FRICTION, OUTFLOW, P0, THETA
+from .kernels_numpy import (
+    CFL, CLOSED, COULOMB, DX, EPS, G_COS, G_SIN, INFLOW, LAW, NO_FRICTION, OUTFLOW, P0, RELEASE, THETA,
+)
 
 _JIT = dict(cache=True, nogil=True, error_model="numpy", boundscheck=False)
 SQRT2 = math.sqrt(2.0)
@@ -86,7 +88,21 @@ def _velocity(h, m, eps):
 
 
 @nb.njit(inline="always", **_JIT)
-def _friction(h, m, law, mu1, mu2, mu3, L, beta, beta_star, kappa, g_cos, eps):
+def _intermediate_weight(Fr, h, beta_star, kappa, release):
+    """(Fr/β*)^κ of (3.7), its chord below Fr_ε = release/√h for κ < 1; see the numpy twin."""
+    ratio = Fr / beta_star
+    if kappa == 1.0:
+        return ratio
+    if kappa > 1.0 or release <= 0.0:
+        return ratio**kappa
+    fr_eps = min(release / math.sqrt(h), beta_star)
+    if Fr < fr_eps:
+        return (fr_eps / beta_star) ** kappa * (Fr / fr_eps)
+    return ratio**kappa
+
+
+@nb.njit(inline="always", **_JIT)
+def _friction(h, m, law, mu1, mu2, mu3, L, beta, beta_star, kappa, release, g_cos, eps):
     """μ for one cell: μ(h, Fr) (3.6)–(3.7) when moving, the static maximum μ_start(h) at rest."""
     if law == NO_FRICTION:
         return 0.0
@@ -102,16 +118,15 @@ def _friction(h, m, law, mu1, mu2, mu3, L, beta, beta_star, kappa, g_cos, eps):
     if Fr >= beta_star:
         return mu1 + (mu2 - mu1) * (L * Fr) / (L * Fr + h * beta)
     mu_dyn_star = mu1 + (mu2 - mu1) * (L * beta_star) / (L * beta_star + h * beta)
-    ratio = Fr / beta_star
-    weight = ratio if kappa == 1.0 else ratio**kappa
+    weight = _intermediate_weight(Fr, h, beta_star, kappa, release)
     return weight * (mu_dyn_star - mu_start) + mu_start
 
 
 @nb.njit(inline="always", **_JIT)
 def law_constants(params):
-    """(law code, μ1, μ2, μ3, 𝓛, β, β*, κ) from the parameter vector."""
+    """(law code, μ1, μ2, μ3, 𝓛, β, β*, κ, release) from the parameter vector."""
     return (int(params[LAW]), params[P0], params[P0 + 1], params[P0 + 2], params[P0 + 3], params[P0 + 4],
-            params[P0 + 5], params[P0 + 6])
+            params[P0 + 5], params[P0 + 6], params[RELEASE])
 
 
 @nb.njit(inline="always", **_JIT)
@@ -129,9 +144,9 @@ def face_flux(h_l, m_l, h_r, m_r, g_cos, eps):
 def cell_momentum(h, m, flux_m_left, flux_m_right, dt, inv_dx, g_sin, g_cos, eps, law):
     """New momentum and hold flag of one cell: driving force, friction that never reverses motion,
     and for a cell at rest the static test |driving| <= g h cos ζ μ_start(h) (3.8)."""
-    code, mu1, mu2, mu3, L, beta, beta_star, kappa = law
+    code, mu1, mu2, mu3, L, beta, beta_star, kappa, release = law
     driving = -(flux_m_right - flux_m_left) * inv_dx + g_sin * h
-    resist = g_cos * h * _friction(h, m, code, mu1, mu2, mu3, L, beta, beta_star, kappa, g_cos, eps)
+    resist = g_cos * h * _friction(h, m, code, mu1, mu2, mu3, L, beta, beta_star, kappa, release, g_cos, eps)
     trial = m + dt * driving
     if abs(trial) <= dt * resist:
         return 0.0, m == 0.0

@@ -5,6 +5,10 @@ recomputes the slopes of its two cells so the faces are independent, and the thr
 over the cores.  Threads cost a fork/join per pass (six per step), so this pays only on large
 grids; see docs/performance.md for the measured speed-up.  Select it with
 ``SolverOptions(backend="numba-parallel")``.
+
+Numba keys the on-disk cache of this module on this file alone, not on the inlined functions it
+imports from :mod:`.kernels_numba`: when those change, change this file too, or its cached code
+goes stale (parameter layout: :mod:`.kernels_numpy`, with the release slot since 0.2).
 """
 
 from __future__ import annotations

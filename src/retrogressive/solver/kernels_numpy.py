@@ -4,7 +4,9 @@ Both implement the same arithmetic in the same order; ``tests/test_kernels.py`` 
 they agree to 1e-12.  See :mod:`retrogressive.solver` for the scheme.
 
 Layout: padded arrays hold two ghost cells at each end, ``hp[2:N+2]`` are the N cells.
-``params`` = [g_cos, g_sin, dx, cfl, theta, eps, law, p0..p6] (see :func:`pack_params`).
+``params`` = [g_cos, g_sin, dx, cfl, theta, eps, release, law, p0..p6] (see :func:`pack_params`);
+``release`` = C·√Δx, so that the release Froude scale of a cell is Fr_ε = release/√h (see
+:func:`intermediate_weight`).
 ``codes`` = [left boundary, right boundary]; ``inflow`` = [h_left, u_left, h_right, u_right].
 """
 
@@ -13,8 +15,8 @@ from __future__ import annotations
 import numpy as np
 
 # Parameter slots.
-G_COS, G_SIN, DX, CFL, THETA, EPS, LAW = range(7)
-P0 = 7
+G_COS, G_SIN, DX, CFL, THETA, EPS, RELEASE, LAW = range(8)
+P0 = 8
 CLOSED, OUTFLOW, INFLOW, PERIODIC = 0, 1, 2, 3
 NO_FRICTION, COULOMB, HYSTERETIC = 0, 1, 2
 
@@ -71,6 +73,26 @@ def _velocity(h, m, eps):
     return u, np.where(wet, m, h * u)
 
 
+def intermediate_weight(Fr, h, beta_star, kappa, release):
+    """The weight (Fr/β*)^κ of (3.7), with its chord below the release scale Fr_ε = release/√h when κ < 1.
+
+    For κ < 1 the weight rises from 0 to nearly 1 within a vanishing range of Fr (for κ = 1e-3 it
+    is 0.98 at Fr = 1e-10), so a cell nudged off rest by the scheme would feel almost μ_dyn at
+    once and run away.  Below Fr_ε = C √(Δx/h) the weight is replaced by the straight line to its
+    value at Fr_ε; Fr_ε → 0 as Δx → 0, so the law is recovered.  κ >= 1 is used as written.
+    """
+    ratio = Fr / beta_star
+    if kappa == 1.0:
+        return ratio
+    weight = ratio**kappa
+    if kappa > 1.0 or release <= 0.0:
+        return weight
+    with np.errstate(divide="ignore"):
+        fr_eps = np.minimum(release / np.sqrt(h), beta_star)
+    chord = (fr_eps / beta_star) ** kappa * (Fr / fr_eps)
+    return np.where(Fr < fr_eps, chord, weight)
+
+
 def friction_coefficient(h, m, params):
     """μ for each cell: the law's μ(h, Fr) when moving, its static maximum μ_start(h) at rest."""
     law = int(params[LAW])
@@ -87,8 +109,7 @@ def friction_coefficient(h, m, params):
     with np.errstate(invalid="ignore", divide="ignore"):  # dry cells: 0/0, discarded below
         mu_dyn = mu1 + (mu2 - mu1) * (L * Fr) / (L * Fr + h * beta)  # (3.6)
     mu_dyn_star = mu1 + (mu2 - mu1) * (L * beta_star) / (L * beta_star + h * beta)
-    ratio = Fr / beta_star
-    weight = ratio if kappa == 1.0 else ratio**kappa
+    weight = intermediate_weight(Fr, safe_h, beta_star, kappa, params[RELEASE])
     mu_int = weight * (mu_dyn_star - mu_start) + mu_start  # (3.7)
     mu = np.where(Fr >= beta_star, mu_dyn, mu_int)
     return np.where(m == 0.0, mu_start, mu)

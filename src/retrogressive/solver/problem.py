@@ -141,6 +141,11 @@ class SolverOptions:
     """θ of the generalised minmod limiter, in [1, 2]; θ = 1 is classic minmod."""
     dry_thickness: float = 1e-9
     """Thin-layer threshold ε (m): below it the velocity is desingularised and a cell carries no momentum."""
+    release_scale: float = 0.35
+    """C of the release Froude scale Fr_ε = C √(Δx/h) (κ < 1 only): below Fr_ε the intermediate
+    friction (3.7) is replaced by its chord, so that a cell just released from rest does not drop
+    to the dynamic friction at once.  Fr_ε → 0 as Δx → 0; 0 switches it off.  See
+    docs/numerics.md for the measured choice."""
     backend: str = "numba"
     """'numba' (compiled, one core), 'numba-parallel' (compiled, all cores) or 'numpy' (the plain twin)."""
     max_steps: int = 50_000_000
@@ -150,6 +155,8 @@ class SolverOptions:
             raise ConfigError(f"cfl = {self.cfl!r} must lie in (0, 0.5] (positivity of h needs cfl <= 1/2)")
         if not (1.0 <= self.limiter_theta <= 2.0):
             raise ConfigError(f"limiter_theta = {self.limiter_theta!r} must lie in [1, 2]")
+        if not (math.isfinite(self.release_scale) and 0.0 <= self.release_scale <= 10.0):
+            raise ConfigError(f"release_scale = {self.release_scale!r} must lie in [0, 10]")
         if not (self.dry_thickness > 0 and math.isfinite(self.dry_thickness)):
             raise ConfigError(f"dry_thickness = {self.dry_thickness!r} m must be > 0")
         if self.backend not in BACKENDS:
