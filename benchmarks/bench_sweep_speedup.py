@@ -9,7 +9,8 @@ store (``run_sweep`` with the cluster's address).  The cluster start is timed se
 points are the fig. 7 case (0.6 s simulated) on the grid given, 2000 cells by default.
 
 On a shared machine the result depends on what else runs: the script prints the load average
-before and after, and the per-point CPU time, so that a spoiled measurement can be recognised.
+before and after, and the runs' own stepping time summed over the points for each worker count;
+if a run is slower with 2 workers than with 1, the cores were not free and the script says so.
 """
 
 from __future__ import annotations
@@ -78,6 +79,15 @@ def main() -> None:
         print(f"{r['workers']:>8} {r['cluster_start_s']:>18.2f} {r['sweep_wall_s']:>15.2f} "
               f"{r['sweep_wall_s'] / r['points']:>14.3f} {r['sum_of_run_wall_times_s']:>16.2f}")
     print(f"speed-up 2 workers vs 1: {speedup:.2f}x (target >= 1.8x)")
+    slowdown = two["sum_of_run_wall_times_s"] / one["sum_of_run_wall_times_s"]
+    for r in (one, two):
+        busy = r["sum_of_run_wall_times_s"] / r["workers"] / r["sweep_wall_s"]
+        print(f"{r['workers']} worker(s): the runs' own stepping fills {busy:.0%} of the sweep's wall time per worker")
+    print(f"one run's stepping took {slowdown:.2f}x as long with 2 workers as with 1 "
+          f"(1.00 on two free cores)")
+    if slowdown > 1.1:
+        print("WARNING: the runs slowed down when two ran at once, so the two cores were not free (other load); "
+              "the speed-up above measures the machine, not the engine. Rerun on a quiet machine.")
     print(f"load average (1, 5, 15 min) before: {load_before[0]:.2f} {load_before[1]:.2f} {load_before[2]:.2f}; "
           f"after: {load_after[0]:.2f} {load_after[1]:.2f} {load_after[2]:.2f}; cores: {os.cpu_count()}")
     if args.json:
