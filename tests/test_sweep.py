@@ -315,3 +315,49 @@ def test_ctrl_c_keeps_the_finished_points_and_says_how_to_resume(tmp_path):
     assert proc.returncode == 130, err
     assert "run the same command again to resume" in err and "Traceback" not in err
     assert not (tmp_path / "s.nc").exists()
+
+
+# ---------------------------------------------------------------------------- provisional thresholds
+def _synthetic_run(*, moving_first=0.0, climb=0.0, runout=0.0, outflow=0.0, still_moving=False):
+    """A tiny Dataset shaped like run_case's: 1 mm cells, layer on [0, 60) mm, three snapshots."""
+    from retrogressive.sweep.record import PROVISIONAL
+
+    dx, layer_end = 1e-4, 0.06
+    x = (np.arange(1000) + 0.5) * dx
+    h = np.zeros((3, x.size))
+    u = np.zeros((3, x.size))
+    h[:, x < layer_end] = 1e-3
+    fast = 10 * PROVISIONAL.u_moving
+    in_layer = np.flatnonzero(x < layer_end)
+    u[1, in_layer[in_layer.size - int(round(moving_first * in_layer.size)):]] = fast if moving_first else 0.0
+    if climb:
+        u[1, (x > layer_end - climb) & (x < layer_end)] = fast
+    if still_moving:
+        u[2, in_layer[-5:]] = fast
+    h[2, (x >= layer_end) & (x <= layer_end + runout)] = 1e-4
+    return xr.Dataset({"h": (("t", "x"), h), "u": (("t", "x"), u), "outflow": ("t_diag", [0.0, outflow])},
+                      coords={"x": x, "t": [0.0, 0.01, 0.02]},
+                      attrs={"layer_end_m": layer_end, "dx_m": dx, "dry_thickness_m": 1e-9})
+
+
+def test_provisional_thresholds_on_both_sides():
+    from retrogressive.sweep.record import PROVISIONAL, provisional_outcome
+
+    t = PROVISIONAL
+    steady = {"wave_speed": 0.09, "wave_speed_steadiness": t.steadiness_max}
+    def outcome(ds, summary=steady):
+        return provisional_outcome(ds, summary)["outcome"]
+
+    assert outcome(_synthetic_run(moving_first=0.5)) == "spontaneous"
+    assert outcome(_synthetic_run(moving_first=0.48)) != "spontaneous"
+    climb = max(t.climb_min, t.climb_min_cells * 1e-4)
+    assert outcome(_synthetic_run(climb=climb + 2e-4, still_moving=True)) == "retrogressive"
+    assert outcome(_synthetic_run(climb=climb + 2e-4, still_moving=True),
+                   {"wave_speed": 0.09, "wave_speed_steadiness": 1.05 * t.steadiness_max}) == "unsteady"
+    assert outcome(_synthetic_run(climb=climb + 2e-4), {"wave_speed": None}) == "unsteady"
+    assert "stops" in provisional_outcome(_synthetic_run(climb=climb + 2e-4), {"wave_speed": None})["reason"]
+    assert outcome(_synthetic_run(climb=climb - 2e-4, runout=t.runout_min + 2e-4)) == "downslope"
+    assert outcome(_synthetic_run(climb=climb - 2e-4, runout=t.runout_min - 2e-4)) == "static"
+    assert outcome(_synthetic_run(runout=0.0, outflow=1e-9)) == "downslope"
+    record = provisional_outcome(_synthetic_run(climb=climb - 2e-4), steady)
+    assert record["wave_speed"] is None and "climbs only" in record["reason"]
