@@ -14,6 +14,7 @@ import xarray as xr
 
 from . import __version__
 from .analysis.diagnostics import DownstreamState, WaveSpeedFit, downstream_state, measure_wave_speed
+from .analysis.outcome import ExactPrediction, classify_run, predict_outcome
 from .analysis.velocity_profile import DEFAULT_LAMBDA
 from .errors import ConfigError
 from .friction import glass_ballotini_2019
@@ -22,6 +23,7 @@ from .solver import (
     Boundary, FrontTracker, Grid, InflowState, Perturbation, Problem, ProgressBar, SnapshotRecorder,
     SolverOptions, initial_layer, simulate,
 )
+from .solver.callbacks import failure_front
 from .solver.stepper import SimulationResult
 
 
@@ -104,18 +106,39 @@ class CaseResult:
     dataset: xr.Dataset
     wave: WaveSpeedFit
     downstream: DownstreamState
+    outcome: str = "static"
+    """What the run did: one of :data:`~retrogressive.analysis.outcome.OUTCOMES`."""
+    outcome_reason: str = ""
+    predicted: ExactPrediction | None = None
+    """What the exact theory (§5) predicts for this (ζ, h0)."""
 
-    def summary(self) -> dict[str, float | int | str]:
-        """The JSON summary of ``retrogressive simulate --json`` (SI units)."""
+    def summary(self) -> dict[str, float | int | str | bool | None]:
+        """The JSON summary of ``retrogressive simulate --json`` (SI units; ``None`` where a value does not exist)."""
+        pred = self.predicted
         return {
             "angle_deg": math.degrees(self.case.zeta), "h0": self.case.h0, "cells": self.case.cells,
             "dx": self.case.grid.dx, "t_end": self.result.t, "steps": self.result.steps,
-            "wave_speed": self.wave.speed, "wave_speed_fit_residual": self.wave.residual_rms,
-            "wave_speed_steadiness": self.wave.steadiness,
-            "h_inf": self.downstream.h_inf, "u_inf": self.downstream.u_inf, "u_surface": self.downstream.u_surface,
+            "outcome": self.outcome, "outcome_reason": self.outcome_reason,
+            "predicted_outcome": pred.outcome if pred else None, "predicted_reason": pred.reason if pred else None,
+            "wave_speed": _finite(self.wave.speed), "wave_speed_reason": self.wave.reason or None,
+            "exact_wave_speed": _finite(pred.wave_speed) if pred else None,
+            "h0_min": _finite(pred.h0_min) if pred else None, "h_start": _finite(pred.h_start) if pred else None,
+            "wave_speed_window": [self.wave.t_start, self.wave.t_end] if self.wave.found else None,
+            "wave_speed_fit_residual": _finite(self.wave.residual_rms),
+            "wave_speed_steadiness": _finite(self.wave.steadiness) if self.wave.found else None,
+            "front_reached_boundary": self.wave.front_reached_boundary,
+            "h_inf": _finite(self.downstream.h_inf), "u_inf": _finite(self.downstream.u_inf),
+            "u_surface": _finite(self.downstream.u_surface), "h_inf_reason": self.downstream.reason or None,
+            "uniform_region": [self.downstream.x_from, self.downstream.x_to] if self.downstream.found else None,
+            "exact_h_inf": _finite(pred.h_inf) if pred else None, "exact_u_inf": _finite(pred.u_inf) if pred else None,
             "mass_error": self.result.mass_balance_error, "wall_time": self.result.wall_time,
             "cell_updates_per_second": self.result.cell_updates_per_second, "status": self.result.status,
         }
+
+
+def _finite(value: float) -> float | None:
+    value = float(value)
+    return value if math.isfinite(value) else None
 
 
 def build_dataset(case: FailureCase, snapshots: SnapshotRecorder, track: FrontTracker, result: SimulationResult,
@@ -147,6 +170,9 @@ def build_dataset(case: FailureCase, snapshots: SnapshotRecorder, track: FrontTr
             **case.attributes(),
             "wave_speed_m_s": wave.speed, "wave_speed_fit_x0_m": wave.x0, "wave_speed_fit_residual_m": wave.residual_rms,
             "wave_speed_fit_t_start_s": wave.t_start, "wave_speed_fit_t_end_s": wave.t_end,
+            "wave_speed_reason": wave.reason, "front_reached_boundary": int(wave.front_reached_boundary),
+            "h_inf_reason": downstream.reason, "uniform_region_from_m": downstream.x_from,
+            "uniform_region_to_m": downstream.x_to,
             "h_inf_m": downstream.h_inf, "u_inf_m_s": downstream.u_inf, "u_surface_m_s": downstream.u_surface,
             "mass_balance_error": result.mass_balance_error, "steps_total": result.steps,
             "wall_time_s": result.wall_time,
@@ -167,20 +193,33 @@ def partial_dataset(case: FailureCase, snapshots: SnapshotRecorder, track: Front
 
 
 def _measure(case: FailureCase, snapshots: SnapshotRecorder, track: FrontTracker) -> tuple[WaveSpeedFit, DownstreamState]:
-    wave = measure_wave_speed(track.times, track.front, x_wall=0.0, wall_margin=max(2e-3, 10 * case.grid.dx))
-    # Downstream state from the last snapshot in the fitting window (front well clear of the wall).
-    downstream = DownstreamState.unavailable()
-    if math.isfinite(wave.t_end):
-        times = np.array(snapshots.times)
-        idx = int(np.searchsorted(times, wave.t_end, side="right") - 1)
-        idx = max(idx, 0)
-        x = case.grid.centres
-        from .solver.callbacks import failure_front
-
-        h, u = snapshots.h[idx], snapshots.u[idx]
-        x_front = failure_front(h, h * u, x, case.options.dry_thickness)
-        downstream = downstream_state(x, h, u, x_front=x_front, x_end=case.layer_end, lam=case.velocity_lambda)
+    """The steady retrogression speed, and h∞, ū∞ from the last snapshot of its window."""
+    wave = measure_wave_speed(track.times, track.front, x_wall=case.grid.x_min, wall_margin=_min_climb(case),
+                              min_climb=_min_climb(case))
+    if not wave.found:
+        return wave, DownstreamState.unavailable(f"no steady retrogressive wave ({wave.reason})")
+    times = np.array(snapshots.times)
+    idx = max(int(np.searchsorted(times, wave.t_end * (1 + 1e-12), side="right") - 1), 0)
+    x = case.grid.centres
+    h, u = snapshots.h[idx], snapshots.u[idx]
+    x_front = failure_front(h, h * u, x, case.options.dry_thickness)
+    downstream = downstream_state(x, h, u, x_front=x_front, lam=case.velocity_lambda,
+                                  dry_thickness=case.options.dry_thickness, min_length=max(2e-3, 20 * case.grid.dx))
     return wave, downstream
+
+
+def _min_climb(case: FailureCase) -> float:
+    """The climb (m) that counts as retrogression, and the margin kept from the upslope wall: 2 mm or 10 cells."""
+    return max(2e-3, 10 * case.grid.dx)
+
+
+def _outcome(case: FailureCase, result: SimulationResult, track: FrontTracker, wave: WaveSpeedFit):
+    moving = bool(np.any((result.u != 0) & (result.h > case.options.dry_thickness)))
+    outcome, reason = classify_run(wave, front_times=track.times, front_positions=track.front, moving_at_end=moving,
+                                   x_wall=case.grid.x_min, h0=case.h0, g_cos=case.problem.g_cos,
+                                   min_climb=_min_climb(case))
+    free_edge = case.layer_end < case.length or case.perturbation.kind.value != "none"
+    return outcome, reason, predict_outcome(case.friction, case.zeta, case.h0, free_edge=free_edge)
 
 
 def run_case(case: FailureCase = FailureCase(), *, progress: bool | None = False, extra_callbacks=()) -> CaseResult:
@@ -202,5 +241,9 @@ def run_case(case: FailureCase = FailureCase(), *, progress: bool | None = False
         exc.partial_recorders = (snapshots, track)  # type: ignore[attr-defined]
         raise
     wave, downstream = _measure(case, snapshots, track)
+    outcome, reason, predicted = _outcome(case, result, track, wave)
     ds = build_dataset(case, snapshots, track, result, wave, downstream)
-    return CaseResult(case=case, result=result, dataset=ds, wave=wave, downstream=downstream)
+    ds.attrs.update(outcome=outcome, outcome_reason=reason, predicted_outcome=str(predicted.outcome),
+                    exact_wave_speed_m_s=predicted.wave_speed)
+    return CaseResult(case=case, result=result, dataset=ds, wave=wave, downstream=downstream, outcome=outcome,
+                      outcome_reason=reason, predicted=predicted)

@@ -108,19 +108,45 @@ def _save_partial(case, snapshots, track, out: Path, exc: BaseException) -> None
 
 
 def _print_summary(s) -> None:
+    def value(key, scale, unit, digits=4):
+        v = s.get(key)
+        return "n/a" if v is None else f"{v * scale:.{digits}g} {unit}"
+
+    def with_reason(text, reason_key):
+        reason = s.get(reason_key)
+        return f"none ({reason})" if text == "n/a" and reason else text
+
+    exact = s.get("exact_wave_speed")
+    speed = with_reason(value("wave_speed", 100, "cm/s"), "wave_speed_reason")
+    if exact is not None and s.get("wave_speed") is not None:
+        speed += f"  (exact {exact * 100:.4g} cm/s, {100 * (s['wave_speed'] / exact - 1):+.2f} %)"
+    elif exact is not None:
+        speed += f"  (exact {exact * 100:.4g} cm/s)"
+    h_inf = with_reason(value("h_inf", 1e3, "mm"), "h_inf_reason")
+    if s.get("exact_h_inf") is not None:
+        h_inf += f"  (exact {s['exact_h_inf'] * 1e3:.4g} mm)"
+    u_inf = value("u_inf", 100, "cm/s")
+    if s.get("exact_u_inf") is not None and u_inf != "n/a":
+        u_inf += f"  (exact {s['exact_u_inf'] * 100:.4g} cm/s)"
+    bounds = (f"{value('h0_min', 1e3, 'mm')} <= h0 < {value('h_start', 1e3, 'mm')}"
+              if s.get("h0_min") is not None else "n/a")
     rows = [
         ("slope angle", f"{s['angle_deg']:.4g} deg"),
-        ("static layer h0", f"{s['h0'] * 1e3:.4g} mm"),
+        ("static layer h0", f"{s['h0'] * 1e3:.4g} mm  (waves exist for {bounds})"),
         ("cells, dx", f"{s['cells']}, {s['dx'] * 1e3:.4g} mm"),
         ("steps", f"{s['steps']}"),
-        ("retrogression speed |u_w|", f"{s['wave_speed'] * 100:.4g} cm/s"),
-        ("downstream thickness h_inf", f"{s['h_inf'] * 1e3:.4g} mm"),
-        ("downstream velocity u_inf", f"{s['u_inf'] * 100:.4g} cm/s"),
-        ("surface velocity u_s (4.2)", f"{s['u_surface'] * 100:.4g} cm/s"),
+        ("outcome", f"{s['outcome']}: {s['outcome_reason']}"),
+        ("predicted outcome (sec. 5)", f"{s['predicted_outcome']}: {s['predicted_reason']}"),
+        ("retrogression speed |u_w|", speed),
+        ("downstream thickness h_inf", h_inf),
+        ("downstream velocity u_inf", u_inf),
+        ("surface velocity u_s (4.2)", value("u_surface", 100, "cm/s")),
         ("relative mass balance error", f"{s['mass_error']:.2e}"),
         ("stepping wall time", f"{s['wall_time']:.3g} s ({s['cell_updates_per_second'] / 1e6:.3g} M cell-updates/s)"),
         ("output", s["output"]),
     ]
+    if s["outcome"] != s["predicted_outcome"] and s["predicted_outcome"] is not None:
+        rows.insert(6, ("note", "the simulated outcome differs from the exact prediction"))
     width = max(len(k) for k, _ in rows)
-    for key, value in rows:
-        click.echo(f"{key:<{width}}  {value}")
+    for key, text in rows:
+        click.echo(f"{key:<{width}}  {text}")
