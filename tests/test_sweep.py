@@ -1,6 +1,6 @@
 """Parameter sweeps: ranges, the record adapter, the resumable store, Dask against serial, the CLI.
 
-Every sweep here is coarse (200-1000 cells, 0.2-0.3 s simulated), so a point takes tens of ms
+Every sweep here is coarse (400-1000 cells, 0.2-0.3 s simulated), so a point takes tens of ms
 and the Dask cluster start dominates.
 """
 
@@ -33,7 +33,7 @@ from retrogressive.sweep.spec import load_sweep_config
 
 ENV = {**os.environ, "MPLBACKEND": "Agg"}
 LAW = glass_ballotini_2019()
-COARSE = FailureCase(cells=200, t_end=0.3)
+COARSE = FailureCase(cells=400, t_end=0.3)
 
 
 def cli(*args, cwd=None, timeout=300):
@@ -134,7 +134,7 @@ def test_digest_changes_with_every_setting_and_only_then():
     spec = small_spec()
     assert spec.digest() == small_spec().digest()
     changed = [
-        replace(spec, case=replace(COARSE, cells=201)),
+        replace(spec, case=replace(COARSE, cells=401)),
         replace(spec, case=replace(COARSE, t_end=0.31)),
         replace(spec, case=replace(COARSE, friction=LAW.replace(kappa=0.5))),
         replace(spec, case=replace(COARSE, diagnostic_interval=1e-3)),
@@ -153,7 +153,9 @@ def test_exact_prediction_on_both_sides_of_each_bound():
     assert exact_prediction(LAW, zeta, lo * (1 - eps))["predicted_outcome"] == "downslope"
     assert exact_prediction(LAW, zeta, hi * (1 - eps))["predicted_outcome"] == "retrogressive"
     assert exact_prediction(LAW, zeta, hi)["predicted_outcome"] == "spontaneous"
-    assert exact_prediction(LAW, zeta, h_stop * (1 - eps))["predicted_outcome"] == "static"
+    assert exact_prediction(LAW, zeta, h_stop * (1 - eps))["predicted_outcome"] == "downslope"
+    assert exact_prediction(LAW, math.radians(21.0), 1e-3)["predicted_outcome"] == "static"       # below zeta1
+    assert exact_prediction(LAW, math.radians(37.0), 1e-3)["predicted_outcome"] == "spontaneous"  # above zeta4
     inside = exact_prediction(LAW, zeta, 1e-3)
     wave = solve_wave(LAW, zeta, 1e-3)
     assert inside["exact_wave_speed"] == wave.wave_speed and inside["exact_h_inf"] == wave.h_inf
@@ -164,13 +166,23 @@ def test_exact_prediction_on_both_sides_of_each_bound():
 def test_adapter_prefers_the_summary_keys_when_present():
     case = FailureCase(cells=100, t_end=0.1, zeta=math.radians(27.5), h0=1e-3)
     result = run_case(case)
-    provisional = record_from_run(result.summary(), result.dataset, LAW, case.zeta, case.h0)
+    summary = result.summary()
+    bare = {k: v for k, v in summary.items() if k not in ("outcome", "outcome_reason", "predicted_outcome",
+                                                          "predicted_reason", "exact_wave_speed", "h0_min", "h_start",
+                                                          "exact_h_inf", "exact_u_inf", "wave_speed_reason")}
+    provisional = record_from_run(bare, result.dataset, LAW, case.zeta, case.h0)
     assert provisional["outcome_source"] == "provisional" and provisional["predicted_outcome"] == "retrogressive"
-    lead = result.summary() | {"outcome": "unsteady", "predicted_outcome": "retrogressive", "reason": "from the lead",
-                               "wave_speed": None, "exact_wave_speed": 0.0907, "h_start": math.inf}
+    assert provisional["exact_wave_speed"] == solve_wave(LAW, case.zeta, case.h0).wave_speed
+    own = record_from_run(summary, result.dataset, LAW, case.zeta, case.h0)
+    assert own["outcome_source"] == "summary" and own["outcome"] == summary["outcome"]
+    assert own["reason"] == summary["outcome_reason"] and own["predicted_outcome"] == summary["predicted_outcome"]
+    lead = summary | {"outcome": "unsteady", "predicted_outcome": "retrogressive", "outcome_reason": "from the lead",
+                      "wave_speed": None, "wave_speed_reason": "no steady window", "exact_wave_speed": 0.0907,
+                      "h_start": None}
     record = record_from_run(lead, result.dataset, LAW, case.zeta, case.h0)
     assert record["outcome_source"] == "summary" and record["outcome"] == "unsteady"
     assert record["reason"] == "from the lead" and record["wave_speed"] is None
+    assert record["wave_speed_reason"] == "no steady window"
     assert record["exact_wave_speed"] == 0.0907 and record["h_start"] is None
     json.dumps(record, allow_nan=False)  # always valid JSON
 
@@ -196,11 +208,13 @@ def test_small_sweep_on_a_local_cluster_is_bit_identical_to_serial(tmp_path):
     wave = sim == "retrogressive"
     assert np.all(np.isfinite(a.wave_speed.values[wave])) and np.all(np.isnan(a.wave_speed.values[~wave]))
     rel = a.wave_speed.values[wave] / a.exact_wave_speed.values[wave] - 1
-    assert np.all(np.abs(rel) < 0.15)                        # Δx = 0.5 mm: within 15 % of (5.22)
+    assert np.all(np.abs(rel) < 0.15)                        # Δx = 0.25 mm: within 15 % of (5.22)
     assert a.wave_speed.attrs["units"] == "m s-1" and a.h0.attrs["units"] == "m" and a.angle.attrs["units"] == "degree"
     assert a.outcome.attrs["flag_meanings"].split()[2] == "retrogressive"
-    for attr in ("cells", "t_end_s", "kappa", "beta_star", "zeta1_deg", "sweep_digest", "provisional_climb_min"):
+    for attr in ("cells", "t_end_s", "kappa", "beta_star", "zeta1_deg", "sweep_digest", "outcome_classifier"):
         assert attr in a.attrs
+    assert a.attrs["outcome_source"] == "summary"            # the runs' own classification
+    assert set(np.unique(a.outcome_source.values)) == {"summary"}
     rerun = run_sweep(spec, tmp_path / "dask.points", workers=2, progress=False)
     assert rerun.computed == 0 and rerun.reused == 4 and rerun.engine.startswith("none")
 
@@ -236,7 +250,7 @@ def test_a_store_of_another_configuration_is_refused(tmp_path):
     other = replace(one, case=replace(COARSE, cells=300))
     with pytest.raises(ConfigError) as info:
         run_sweep(other, tmp_path / "s.points", workers=0, progress=False)
-    assert "different configuration" in str(info.value) and "cells 200 -> 300" in str(info.value)
+    assert "different configuration" in str(info.value) and "cells 400 -> 300" in str(info.value)
     res = cli("sweep", "--angles", "27", "--h0", "1mm", "--cells", "300", "--t-end", "0.3", "--workers", "0",
               "--out", str(tmp_path / "s.nc"), cwd=tmp_path)
     assert res.returncode == 2 and "never mixed in" in res.stderr and len(res.stderr.strip().splitlines()) == 1
@@ -256,7 +270,7 @@ def test_a_damaged_point_file_is_run_again(tmp_path):
 
 # ---------------------------------------------------------------------------- the command end to end
 def test_cli_sweep_json_netcdf_and_figures(tmp_path):
-    res = cli("sweep", "--angles", "26:28:2", "--h0", "0.5mm:1mm:2", "--cells", "200", "--t-end", "0.3",
+    res = cli("sweep", "--angles", "26:28:2", "--h0", "0.5mm:1mm:2", "--cells", "400", "--t-end", "0.3",
               "--workers", "0", "--out", str(tmp_path / "s.nc"), "--figures", str(tmp_path / "figs"), "--json",
               cwd=tmp_path)
     assert res.returncode == 0, res.stderr
@@ -269,7 +283,7 @@ def test_cli_sweep_json_netcdf_and_figures(tmp_path):
     ds.close()
     for name in ("sweep_phase", "sweep_speed"):
         assert (tmp_path / "figs" / f"{name}.png").stat().st_size > 10_000
-    again = cli("sweep", "--angles", "26:28:2", "--h0", "0.5mm:1mm:2", "--cells", "200", "--t-end", "0.3",
+    again = cli("sweep", "--angles", "26:28:2", "--h0", "0.5mm:1mm:2", "--cells", "400", "--t-end", "0.3",
                 "--workers", "0", "--out", str(tmp_path / "s.nc"), cwd=tmp_path)
     assert again.returncode == 0 and "0 run now, 4 from the store" in again.stdout
 
@@ -354,7 +368,8 @@ def test_provisional_thresholds_on_both_sides():
     assert outcome(_synthetic_run(climb=climb + 2e-4, still_moving=True)) == "retrogressive"
     assert outcome(_synthetic_run(climb=climb + 2e-4, still_moving=True),
                    {"wave_speed": 0.09, "wave_speed_steadiness": 1.05 * t.steadiness_max}) == "unsteady"
-    assert outcome(_synthetic_run(climb=climb + 2e-4), {"wave_speed": None}) == "unsteady"
+    assert outcome(_synthetic_run(climb=climb + 2e-4, still_moving=True), {"wave_speed": None}) == "unsteady"
+    assert outcome(_synthetic_run(climb=climb + 2e-4), {"wave_speed": None}) == "downslope"   # arrested
     assert "stops" in provisional_outcome(_synthetic_run(climb=climb + 2e-4), {"wave_speed": None})["reason"]
     assert outcome(_synthetic_run(climb=climb - 2e-4, runout=t.runout_min + 2e-4)) == "downslope"
     assert outcome(_synthetic_run(climb=climb - 2e-4, runout=t.runout_min - 2e-4)) == "static"

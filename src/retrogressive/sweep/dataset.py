@@ -45,6 +45,8 @@ PER_ANGLE = {
 }
 TEXT = {
     "reason": "why the run has the outcome it has (and why a number is missing)",
+    "predicted_reason": "why the exact solution predicts what it predicts",
+    "wave_speed_reason": "why there is no wave speed (empty where there is one)",
     "status": "status of the run (completed, blew_up, rejected)",
     "outcome_source": "where the outcome comes from: summary (CaseResult.summary), provisional "
                       "(retrogressive.sweep.record.provisional_outcome) or error",
@@ -109,7 +111,10 @@ def assemble(spec: SweepSpec, records: Iterable[dict[str, Any]], *, extra_attrs:
         **spec.attributes(),
         "outcome_source": outcome_source,
     }
-    if outcome_source != "summary":
+    if outcome_source == "summary":
+        attrs["outcome_classifier"] = "retrogressive.analysis.outcome.classify_run, via CaseResult.summary()"
+    else:
+        attrs["outcome_classifier"] = "retrogressive.sweep.record.provisional_outcome"
         attrs.update(thresholds_attributes())
     attrs.update(extra_attrs or {})
     coords = {

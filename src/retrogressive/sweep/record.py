@@ -38,7 +38,8 @@ NUMERIC_FIELDS = (
     "wave_speed", "exact_wave_speed", "h0_min", "h_start", "h_inf", "u_inf", "exact_h_inf", "exact_u_inf",
     "mass_error", "wall_time", "steps", "wave_speed_steadiness", "front_climb", "moving_fraction_start", "runout",
 )
-TEXT_FIELDS = ("outcome", "predicted_outcome", "reason", "outcome_source", "status")
+TEXT_FIELDS = ("outcome", "predicted_outcome", "reason", "predicted_reason", "wave_speed_reason", "outcome_source",
+               "status")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -75,41 +76,38 @@ def _finite(value: Any) -> float | None:
 
 # ---------------------------------------------------------------------------- the exact side
 def exact_prediction(law: HystereticFriction, zeta: float, h0: float) -> dict[str, Any]:
-    """What the exact solution predicts for a layer ``h0`` (m) on a slope ``zeta`` (rad).
+    """What the exact solution predicts for a layer ``h0`` (m) on a slope ``zeta`` (rad), when the
+    run's summary does not say (the same reading as ``retrogressive.analysis.outcome.predict_outcome``):
 
     * ``spontaneous`` for h0 ≥ h_start(ζ) (5.18) (and for every h0 at ζ ≥ ζ4, where h_start = 0);
     * ``retrogressive`` for h0_min(ζ) ≤ h0 < h_start(ζ) (5.19), with the speed (5.22) and far field;
-    * below h0_min: ``downslope`` if h0 ≥ h_stop(ζ) (an avalanche can form downstream, §5.3),
-      else ``static`` (no steady flow thinner than h_stop exists); also ``static`` for ζ ≤ ζ1.
-
-    The retrogressive/not line is the paper's; the static/downslope split below h0_min is this
-    module's reading of §5.3 (the paper gives no bound there).
+    * ``downslope`` below h0_min: the released layer end avalanches, but no wave climbs (§5.3);
+    * ``static`` for ζ ≤ ζ1, where every flow stops.
     """
     out: dict[str, Any] = {"exact_wave_speed": None, "exact_h_inf": None, "exact_u_inf": None}
     if zeta <= law.zeta1:
-        out.update(predicted_outcome="static", h0_min=None, h_start=None, h_stop=None,
-                   predicted_reason="slope at or below zeta1: no layer of any thickness fails")
+        out.update(predicted_outcome="static", h0_min=None, h_start=None,
+                   predicted_reason="slope at or below zeta1: every flow stops")
         return out
     if zeta >= law.zeta4:
-        out.update(predicted_outcome="spontaneous", h0_min=0.0, h_start=0.0, h_stop=0.0,
+        out.update(predicted_outcome="spontaneous", h0_min=None, h_start=0.0,
                    predicted_reason="slope at or above zeta4: no static layer can rest (h_start = 0)")
         return out
     lower = float(bounds.h0_min(law, zeta))
     upper = float(bounds.h0_max(law, zeta))
-    h_stop = float(law.h_stop(zeta)) if zeta < law.zeta2 else 0.0
-    out.update(h0_min=lower, h_start=upper if math.isfinite(upper) else None, h_stop=h_stop)
+    out.update(h0_min=lower, h_start=upper if math.isfinite(upper) else None)
     if h0 >= upper:
-        out.update(predicted_outcome="spontaneous", predicted_reason="h0 >= h_start (5.18)")
+        out.update(predicted_outcome="spontaneous", predicted_reason=f"h0 >= h_start = {upper * 1e3:.4g} mm (5.18)")
     elif h0 >= lower:
         from ..exact import solve_wave
 
         wave = solve_wave(law, zeta, h0)
-        out.update(predicted_outcome="retrogressive", predicted_reason="h0_min <= h0 < h_start (5.18)-(5.19)",
+        out.update(predicted_outcome="retrogressive",
+                   predicted_reason=f"h0_min <= h0 < h_start: exact |u_w| = {wave.wave_speed * 100:.4g} cm/s",
                    exact_wave_speed=wave.wave_speed, exact_h_inf=_finite(wave.h_inf), exact_u_inf=_finite(wave.u_inf))
-    elif h0 >= h_stop:
-        out.update(predicted_outcome="downslope", predicted_reason="h_stop <= h0 < h0_min (5.19)")
     else:
-        out.update(predicted_outcome="static", predicted_reason="h0 < h_stop")
+        out.update(predicted_outcome="downslope",
+                   predicted_reason=f"h0 < h0_min = {lower * 1e3:.4g} mm (5.19): no retrogressive wave")
     return out
 
 
@@ -122,8 +120,9 @@ def provisional_outcome(dataset, summary: Mapping[str, Any], *, thresholds: Prov
 
     1. ``spontaneous``: at least ``spontaneous_fraction`` of the layer moves at the first snapshot;
     2. the front (most upslope cell with |ū| > ``u_moving``) climbs at least ``climb_min`` above the
-       layer end: ``retrogressive`` if the fitted speed is > 0 and steady to ``steadiness_max``,
-       else ``unsteady``;
+       layer end: ``retrogressive`` if the fitted speed is > 0 and steady to ``steadiness_max``;
+       ``downslope`` if it then stops (nothing in the layer moves at the end: an arrested front,
+       as in :mod:`retrogressive.analysis.outcome`), else ``unsteady``;
     3. ``downslope`` if material runs out at least ``runout_min`` beyond the layer end or leaves;
     4. else ``static``.
     """
@@ -155,13 +154,13 @@ def provisional_outcome(dataset, summary: Mapping[str, Any], *, thresholds: Prov
         if speed is not None and speed > 0 and steadiness is not None and steadiness <= t.steadiness_max:
             return {**measures, "outcome": "retrogressive", "wave_speed": speed,
                     "reason": f"front climbs {climb * 1e3:.3g} mm at a steady speed (steadiness {steadiness:.2g})"}
-        if not moving[-1][in_layer].any():
-            why = "and stops: no steady wave"
-        else:
-            why = ("but not at a steady speed (steadiness "
-                   f"{'undefined' if steadiness is None else f'{steadiness:.2g}'} > {t.steadiness_max:g})")
+        if not moving[-1][in_layer].any():  # arrested: as analysis.outcome, a downslope failure
+            return {**measures, "outcome": "downslope", "wave_speed": None,
+                    "reason": f"front climbs {climb * 1e3:.3g} mm, then stops: no wave"}
+        shown = "undefined" if steadiness is None else f"{steadiness:.2g}"
         return {**measures, "outcome": "unsteady", "wave_speed": None,
-                "reason": f"front climbs {climb * 1e3:.3g} mm {why}"}
+                "reason": f"front climbs {climb * 1e3:.3g} mm but not at a steady speed (steadiness {shown} "
+                          f"> {t.steadiness_max:g})"}
     if runout >= t.runout_min or outflow > 0:
         return {**measures, "outcome": "downslope", "wave_speed": None,
                 "reason": f"front climbs only {climb * 1e3:.3g} mm (< {climb_min * 1e3:.3g} mm); material runs "
@@ -176,17 +175,23 @@ def record_from_run(summary: Mapping[str, Any], dataset, law: HystereticFriction
                     ) -> dict[str, Any]:
     """THE adapter: a finished run's ``summary()`` (and its Dataset, for what the summary lacks) → record.
 
-    Reads the summary's keys where present; the optional outcome keys fall back to
-    :func:`exact_prediction` and :func:`provisional_outcome`.
+    Reads the summary's keys where present (``outcome``, ``outcome_reason``, ``predicted_outcome``,
+    ``predicted_reason``, ``wave_speed`` (None where there is no wave) and ``wave_speed_reason``,
+    ``exact_*``, ``h0_min``, ``h_start``, ``h_inf``, ``u_inf``, ``mass_error``, ...); the optional
+    outcome keys fall back to :func:`exact_prediction` and :func:`provisional_outcome`.
     """
     exact = exact_prediction(law, zeta, h0)
     simulated = provisional_outcome(dataset, summary)
     has_outcome = summary.get("outcome") is not None
+    has_prediction = summary.get("predicted_outcome") is not None
     record: dict[str, Any] = {
         "outcome_source": "summary" if has_outcome else "provisional",
         "outcome": summary["outcome"] if has_outcome else simulated["outcome"],
-        "reason": (summary.get("reason") or "") if has_outcome else simulated["reason"],
-        "predicted_outcome": summary.get("predicted_outcome") or exact["predicted_outcome"],
+        "reason": (_text(summary, "outcome_reason", "reason")) if has_outcome else simulated["reason"],
+        "wave_speed_reason": _text(summary, "wave_speed_reason") if has_outcome else (
+            "" if simulated["wave_speed"] is not None else simulated["reason"]),
+        "predicted_outcome": summary["predicted_outcome"] if has_prediction else exact["predicted_outcome"],
+        "predicted_reason": _text(summary, "predicted_reason") if has_prediction else exact["predicted_reason"],
         "wave_speed": _finite(summary.get("wave_speed")) if has_outcome else simulated["wave_speed"],
         "status": str(summary.get("status", "completed")),
     }
@@ -204,12 +209,21 @@ def record_from_run(summary: Mapping[str, Any], dataset, law: HystereticFriction
     return record
 
 
+def _text(summary: Mapping[str, Any], *keys: str) -> str:
+    """The first non-empty text among ``keys`` of the summary, or ''."""
+    for key in keys:
+        if summary.get(key):
+            return " ".join(str(summary[key]).split())
+    return ""
+
+
 def failed_record(status: str, message: str, law: HystereticFriction, zeta: float, h0: float) -> dict[str, Any]:
     """The record of a run that blew up or was rejected: outcome ``failed`` with the error as reason."""
     exact = exact_prediction(law, zeta, h0)
     record = {key: None for key in NUMERIC_FIELDS}
     record.update({key: exact[key] for key in ("exact_wave_speed", "h0_min", "h_start", "exact_h_inf", "exact_u_inf")})
     record.update(outcome="failed", predicted_outcome=exact["predicted_outcome"], reason=" ".join(message.split()),
+                  predicted_reason=exact["predicted_reason"], wave_speed_reason="the run failed",
                   outcome_source="error", status=status)
     return record
 

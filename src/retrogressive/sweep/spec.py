@@ -38,7 +38,7 @@ __all__ = [
 MAX_AXIS_POINTS = 10_000
 """Most points on one axis of a sweep (a typo such as 24:30:1300000 would otherwise run for ever)."""
 
-RECORD_SCHEMA = 1
+RECORD_SCHEMA = 2
 """Version of the per-point record; part of the digest, so a store of an older layout is refused."""
 
 
