@@ -15,7 +15,10 @@ import xarray as xr
 from . import __version__
 from .analysis.diagnostics import DownstreamState, WaveSpeedFit, downstream_state, measure_wave_speed
 from .analysis.velocity_profile import DEFAULT_LAMBDA
-from .errors import ConfigError
+from .errors import ArgumentTypeError, ConfigError
+from .ranges import DRY_FRACTION_OF_H0, MAX_LENGTH, MAX_THICKNESS, require_range
+from .resources import BYTES_PER_CELL_SOLVER, require_memory
+from .units import require_count, require_real
 from .friction import glass_ballotini_2019
 from .friction.base import FrictionLaw
 from .solver import (
@@ -54,12 +57,36 @@ class FailureCase:
     """λ of the velocity profile (4.1), for the surface velocity."""
 
     def __post_init__(self) -> None:
+        for name in ("zeta", "h0", "length", "layer_end", "t_end", "output_interval", "diagnostic_interval",
+                     "velocity_lambda"):
+            require_real(getattr(self, name), name=f"FailureCase {name}")
+        object.__setattr__(self, "cells", require_count(self.cells, name="FailureCase cells", minimum=4))
+        for name, kind in (("friction", FrictionLaw), ("perturbation", Perturbation), ("options", SolverOptions),
+                           ("left", Boundary), ("right", Boundary)):
+            if not isinstance(getattr(self, name), kind):
+                raise ArgumentTypeError(f"FailureCase {name} = {getattr(self, name)!r} must be a {kind.__name__}")
+        if self.inflow_left is not None and not isinstance(self.inflow_left, InflowState):
+            raise ArgumentTypeError(f"FailureCase inflow_left = {self.inflow_left!r} must be an InflowState or None")
+        if not (math.isfinite(self.zeta) and 0.0 < self.zeta < math.pi / 2):
+            raise ConfigError(f"slope angle zeta = {math.degrees(self.zeta)!r} deg must lie in (0, 90) deg")
+        require_range(self.h0, name="h0", low=0.0, high=MAX_THICKNESS, unit="m")
         for name in ("length", "t_end", "output_interval", "diagnostic_interval"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
                 raise ConfigError(f"{name} = {value!r} must be a finite number > 0")
+        require_range(self.length, name="length", low=0.0, high=MAX_LENGTH, unit="m")
         if not (0 < self.layer_end <= self.length):
             raise ConfigError(f"layer_end = {self.layer_end!r} m must lie in (0, length = {self.length!r} m]")
+        if self.options.dry_thickness > DRY_FRACTION_OF_H0 * self.h0:
+            raise ConfigError(f"dry_thickness = {self.options.dry_thickness!r} m must be at most "
+                              f"{DRY_FRACTION_OF_H0:g} h0 = {DRY_FRACTION_OF_H0 * self.h0:g} m; a layer thinner than it "
+                              f"counts as dry and never moves")
+        # Memory: the stepper, the stored snapshots of h and u (twice while the Dataset is built), the time series.
+        snapshots = self.t_end / self.output_interval + 2
+        samples = self.t_end / self.diagnostic_interval + 2
+        needed = self.cells * (BYTES_PER_CELL_SOLVER + 4 * 8 * snapshots) + 5 * 32 * samples
+        require_memory(needed, what=f"this case ({self.cells} cells, {snapshots:.4g} snapshots, "
+                                    f"{samples:.4g} diagnostic samples)")
 
     @property
     def grid(self) -> Grid:
@@ -190,6 +217,8 @@ def run_case(case: FailureCase = FailureCase(), *, progress: bool | None = False
     kept the last good state; they are attached as ``exc.partial_recorders`` and
     :func:`partial_dataset` turns them into a Dataset.
     """
+    if not isinstance(case, FailureCase):
+        raise ArgumentTypeError(f"run_case case = {case!r} must be a FailureCase, not {type(case).__name__}")
     h, u = initial_layer(case.grid, h0=case.h0, layer_end=case.layer_end, perturbation=case.perturbation)
     snapshots = SnapshotRecorder(interval=case.output_interval)
     track = FrontTracker(interval=case.diagnostic_interval)

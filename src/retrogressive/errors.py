@@ -29,6 +29,18 @@ class ConfigError(RetrogressiveError, ValueError):
     """A malformed or invalid simulation configuration."""
 
 
+class ArgumentTypeError(RetrogressiveError, TypeError):
+    """An argument of the wrong type (e.g. ``cells=4.0``, ``friction=None``, an angle given as a string)."""
+
+
+class OutputError(RetrogressiveError, OSError):
+    """An output target that cannot be written: a read-only folder, a foreign file, a full disk, a busy lock."""
+
+
+class ResourceError(RetrogressiveError, MemoryError):
+    """A run that needs more memory than the machine has available."""
+
+
 class SimulationBlowUp(RetrogressiveError, FloatingPointError):
     """The time integration produced a non-finite or negative state."""
 

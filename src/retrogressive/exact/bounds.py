@@ -43,11 +43,23 @@ def _first(arr: np.ndarray, mask: np.ndarray) -> float:
     return float(arr[mask].flat[0]) if arr.ndim else float(arr)
 
 
+def require_wave_law(law: object) -> None:
+    """Raise ArgumentTypeError unless ``law`` is a :class:`HystereticFriction`: only it has retrogressive waves."""
+    if not isinstance(law, HystereticFriction):
+        from ..errors import ArgumentTypeError
+
+        raise ArgumentTypeError(
+            f"friction law {type(law).__name__} has no retrogressive travelling wave; only the hysteretic law "
+            f"(HystereticFriction, e.g. retrogressive.friction.glass_ballotini_2019()) has one (sections 3 and 5)"
+        )
+
+
 def check_wave_angle(law: HystereticFriction, zeta: ArrayLike) -> np.ndarray:
     """Return ``zeta`` (rad) as a float array if every entry lies in (ζ1, ζ4), else raise DomainError.
 
     (ζ1, ζ4) is the range of slope angles on which a retrogressive wave can exist (§5.2).
     """
+    require_wave_law(law)
     arr = np.asarray(zeta, dtype=float)
     bad = ~np.isfinite(arr) | (arr <= law.zeta1) | (arr >= law.zeta4)
     if np.any(bad):

@@ -15,6 +15,7 @@ constant flux (5.4), ū = u_w(1 − h0/h).  Upslope of the failure point the lay
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -260,10 +261,12 @@ def wave_profile(
     for name, value in (("static_length", static_length), ("xi_max", xi_max)):
         if value is not None and not (math.isfinite(value) and value > 0):
             raise DomainError(f"{name} = {value!r} m must be a finite length > 0")
-    if not (0 < far_field_rtol < 1):
+    if not (isinstance(far_field_rtol, numbers.Real) and 0 < far_field_rtol < 1):
         raise DomainError(f"far_field_rtol = {far_field_rtol!r} must lie in (0, 1)")
-    if n_points < 2:
-        raise DomainError(f"n_points = {n_points!r} must be at least 2")
+    if isinstance(n_points, bool) or not isinstance(n_points, numbers.Integral) or n_points < 2:
+        raise DomainError(f"n_points = {n_points!r} must be an integer >= 2")
+    if not (isinstance(rtol, numbers.Real) and 1e-14 <= rtol <= 1e-3):
+        raise DomainError(f"rtol = {rtol!r} must lie in [1e-14, 1e-3] (the relative tolerance of the integration)")
 
     traj = _Trajectory(solution)
     h0v, h_c = solution.h0, solution.h_c

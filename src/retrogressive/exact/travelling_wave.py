@@ -25,6 +25,7 @@ from scipy.optimize import brentq
 
 from ..analysis.velocity_profile import surface_to_mean_ratio
 from ..errors import DomainError, ExistenceError
+from ..units import require_real
 from ..friction.hysteretic import HystereticFriction
 from . import bounds
 
@@ -175,8 +176,9 @@ def solve_wave(law: HystereticFriction, zeta: float, h0: float) -> WaveSolution:
     ExistenceError
         ``h0`` outside [h0_min(ζ), h0_max(ζ)) (5.18)–(5.19); the exception carries both bounds.
     """
-    zeta = float(bounds.check_wave_angle(law, zeta))
-    h0 = float(bounds.check_layer_thickness(h0))
+    bounds.require_wave_law(law)
+    zeta = float(bounds.check_wave_angle(law, require_real(zeta, name="solve_wave zeta", unit="rad")))
+    h0 = float(bounds.check_layer_thickness(require_real(h0, name="solve_wave h0", unit="m")))
     require_decreasing_intermediate(law)
     lower = float(bounds.h0_min(law, zeta))
     upper = float(bounds.h0_max(law, zeta))

@@ -1,12 +1,64 @@
-"""Atomic file writes: write to a temporary file beside the target, then rename over it."""
+"""Atomic file writes: write to a temporary file beside the target, then rename over it.
+
+The temporary file is named ``.NAME.PID-RANDOM.tmp``.  A process killed mid-write (SIGKILL, power
+loss) cannot remove it, so every later write to the same target first removes the temporaries
+whose process is gone (:func:`remove_stale_temporaries`).  :func:`deferred_interrupts` holds
+Ctrl-C back while a file that must not be lost (a partial result) is written.
+"""
 
 from __future__ import annotations
 
 import contextlib
 import os
-import tempfile
+import re
+import secrets
+import signal
+import threading
+import time
 from pathlib import Path
 from typing import Iterator
+
+_STALE_UNKNOWN_OWNER_S = 3600.0
+"""Temporaries of the older ``.NAME.XXXXXXXX.tmp`` form (no pid) are removed once this old (s)."""
+
+
+def _pid_alive(pid: int) -> bool:
+    if pid <= 0:
+        return False
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # exists, owned by someone else
+        return True
+    return True
+
+
+def remove_stale_temporaries(target: str | os.PathLike) -> list[Path]:
+    """Remove ``.NAME.*.tmp`` files beside ``target`` left by processes that no longer run; return them."""
+    target = Path(target)
+    pattern = re.compile(rf"^\.{re.escape(target.name)}\.(?:(\d+)-)?[A-Za-z0-9_]+\.tmp$")
+    removed: list[Path] = []
+    try:
+        entries = list(os.scandir(target.parent))
+    except OSError:
+        return removed
+    now = time.time()
+    for entry in entries:
+        match = pattern.match(entry.name)
+        if not match:
+            continue
+        try:
+            if match.group(1) is not None:
+                stale = not _pid_alive(int(match.group(1)))
+            else:
+                stale = now - entry.stat(follow_symlinks=False).st_mtime > _STALE_UNKNOWN_OWNER_S
+            if stale:
+                os.unlink(entry.path)
+                removed.append(Path(entry.path))
+        except OSError:
+            continue
+    return removed
 
 
 @contextlib.contextmanager
@@ -17,13 +69,19 @@ def atomic_path(target: str | os.PathLike) -> Iterator[Path]:
     """
     target = Path(target)
     target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+    remove_stale_temporaries(target)
+    while True:
+        tmp_path = target.with_name(f".{target.name}.{os.getpid()}-{secrets.token_hex(4)}.tmp")
+        try:
+            fd = os.open(tmp_path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+            break
+        except FileExistsError:
+            continue
     os.close(fd)
-    tmp_path = Path(tmp)
     umask = os.umask(0)
     os.umask(umask)
-    os.chmod(tmp_path, 0o666 & ~umask)  # mkstemp makes 0600; give the file the usual permissions
     try:
+        os.chmod(tmp_path, 0o666 & ~umask)  # give the file the usual permissions
         yield tmp_path
         if tmp_path.exists():
             os.chmod(tmp_path, 0o666 & ~umask)  # writers that recreate the file
@@ -31,3 +89,33 @@ def atomic_path(target: str | os.PathLike) -> Iterator[Path]:
     finally:
         if tmp_path.exists():
             tmp_path.unlink()
+
+
+@contextlib.contextmanager
+def deferred_interrupts() -> Iterator[list[int]]:
+    """Hold SIGINT and SIGTERM back for the duration of the block, then act on them.
+
+    The signals that arrive meanwhile are collected in the yielded list; after the block a held
+    SIGINT raises :class:`KeyboardInterrupt` and a held SIGTERM is re-sent with the old handler
+    in place.  Outside the main thread (where Python cannot set handlers) this does nothing.
+    """
+    held: list[int] = []
+    if threading.current_thread() is not threading.main_thread():
+        yield held
+        return
+    previous = {}
+
+    def hold(signum, frame):  # noqa: ARG001
+        held.append(signum)
+
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        previous[signum] = signal.signal(signum, hold)
+    try:
+        yield held
+    finally:
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
+    if signal.SIGTERM in held:
+        signal.raise_signal(signal.SIGTERM)
+    if signal.SIGINT in held:
+        raise KeyboardInterrupt

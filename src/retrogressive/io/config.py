@@ -52,6 +52,7 @@ from typing import Any
 
 from ..errors import ConfigError, RetrogressiveError
 from ..friction import CoulombFriction, NoFriction, material
+from ..units import slope_angle_from_degrees
 
 SCHEMA: dict[str, dict[str, type | tuple[type, ...]]] = {
     "slope": {"angle_deg": (int, float)},
@@ -68,16 +69,63 @@ SCHEMA: dict[str, dict[str, type | tuple[type, ...]]] = {
 }
 
 
-def load_config(path: str | os.PathLike):
-    """Read a TOML file into a :class:`~retrogressive.cases.FailureCase`."""
+MAX_CONFIG_BYTES = 1 << 20
+"""Largest config file read (1 MiB); a config is a few hundred bytes, so more is a wrong file."""
+MAX_CONFIG_DEPTH = 8
+"""Deepest nesting of brackets and braces accepted (a config has sections one level deep)."""
+
+
+def read_config_text(path: str | os.PathLike) -> str:
+    """The text of a config file: at most MAX_CONFIG_BYTES, UTF-8, no NUL; else a one-line ConfigError."""
+    name = os.fspath(path)
     try:
         with open(path, "rb") as f:
-            data = tomllib.load(f)
+            raw = f.read(MAX_CONFIG_BYTES + 1)
     except FileNotFoundError:
-        raise ConfigError(f"config file {os.fspath(path)!r} does not exist") from None
+        raise ConfigError(f"config file {name!r} does not exist") from None
+    except IsADirectoryError:
+        raise ConfigError(f"config file {name!r} is a folder, not a TOML file") from None
+    except OSError as exc:
+        raise ConfigError(f"config file {name!r} cannot be read: {exc.strerror or exc}") from None
+    if len(raw) > MAX_CONFIG_BYTES:
+        raise ConfigError(f"config file {name!r} is larger than {MAX_CONFIG_BYTES // 1024} KiB; "
+                          f"a config is a short TOML text file")
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"config file {name!r} is not UTF-8 text (byte {exc.start}: "
+                          f"{raw[exc.start:exc.start + 1]!r}); a config is a TOML text file") from None
+    if "\x00" in text:
+        raise ConfigError(f"config file {name!r} contains NUL bytes; a config is a TOML text file")
+    return text
+
+
+def _nesting_depth(text: str) -> int:
+    """An upper bound of the bracket nesting (strings and comments counted too: a safe over-estimate)."""
+    depth = deepest = 0
+    for char in text:
+        if char in "[{":
+            depth += 1
+            deepest = max(deepest, depth)
+        elif char in "]}":
+            depth = max(depth - 1, 0)
+    return deepest
+
+
+def load_config(path: str | os.PathLike):
+    """Read a TOML file into a :class:`~retrogressive.cases.FailureCase`."""
+    name = os.fspath(path)
+    text = read_config_text(path)
+    if _nesting_depth(text) > MAX_CONFIG_DEPTH:
+        raise ConfigError(f"config file {name!r} nests brackets more than {MAX_CONFIG_DEPTH} deep; "
+                          f"a config has one level of [sections]")
+    try:
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"config file {os.fspath(path)!r} is not valid TOML: {exc}") from None
-    return parse_config(data, source=os.fspath(path))
+        raise ConfigError(f"config file {name!r} is not valid TOML: {exc}") from None
+    except RecursionError:
+        raise ConfigError(f"config file {name!r} nests too deeply to read") from None
+    return parse_config(data, source=name)
 
 
 def _check_schema(data: dict[str, Any], source: str) -> None:
@@ -120,13 +168,15 @@ def parse_config(data: dict[str, Any], *, source: str = "config"):
             law = NoFriction()
         else:
             raise ConfigError(f"{source}: material.friction = {friction_kind!r}; valid values are hysteretic, coulomb, none")
-        angle = float(get("slope", "angle_deg", math.degrees(base.zeta)))
-        if not (0.0 <= angle < 90.0):
-            raise ConfigError(f"{source}: slope.angle_deg = {angle!r} must lie in [0, 90)")
+        zeta = slope_angle_from_degrees(get("slope", "angle_deg", math.degrees(base.zeta)), name="slope.angle_deg")
         length = float(get("domain", "length_mm", base.length * 1e3)) * 1e-3
         cells = get("domain", "cells")
         if cells is None and get("numerics", "cells_per_mm") is not None:
-            cells = int(round(length * 1e3 * float(get("numerics", "cells_per_mm"))))
+            per_mm = float(get("numerics", "cells_per_mm"))
+            estimate = length * 1e3 * per_mm
+            if not (per_mm > 0 and math.isfinite(estimate)):
+                raise ConfigError(f"{source}: numerics.cells_per_mm = {per_mm!r} must be a finite number > 0")
+            cells = int(round(estimate))
         cells = base.cells if cells is None else int(cells)
         pert_kind = PerturbationKind.parse(get("perturbation", "kind", "none"))
         amplitude = get("perturbation", "amplitude")
@@ -153,7 +203,7 @@ def parse_config(data: dict[str, Any], *, source: str = "config"):
         if not (h0_mm > 0):
             raise ConfigError(f"{source}: layer.h0_mm = {h0_mm!r} must be a thickness > 0")
         return replace(
-            base, zeta=math.radians(angle), h0=h0_mm * 1e-3, friction=law, length=length,
+            base, zeta=zeta, h0=h0_mm * 1e-3, friction=law, length=length,
             layer_end=float(get("layer", "end_mm", base.layer_end * 1e3)) * 1e-3, cells=cells,
             t_end=float(get("run", "t_end_s", base.t_end)),
             output_interval=float(get("run", "output_interval_s", base.output_interval)),

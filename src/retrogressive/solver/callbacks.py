@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import sys
 from dataclasses import dataclass, field
 
@@ -14,10 +15,25 @@ def failure_front(h: np.ndarray, m: np.ndarray, x: np.ndarray, eps: float) -> fl
     return float(x[moving[0]]) if moving.size else float("nan")
 
 
+def check_interval(interval: float | None, owner: str) -> None:
+    """``interval`` must be None (start and finish only) or a finite number of seconds > 0."""
+    if interval is None:
+        return
+    from ..errors import ConfigError
+    from ..units import require_real
+
+    value = require_real(interval, name=f"{owner} interval", unit="s")
+    if not (math.isfinite(value) and value > 0):
+        raise ConfigError(f"{owner} interval = {interval!r} s must be a finite number > 0, or None")
+
+
 class _Recorder:
     """A callback that samples the state at the start, every ``interval`` s and at the finish."""
 
     interval: float | None
+
+    def __post_init__(self) -> None:
+        check_interval(self.interval, type(self).__name__)
 
     def start(self, sim) -> None:
         self._take(sim)
@@ -71,6 +87,7 @@ class ProgressBar:
     """A tqdm progress bar over simulated time; silent when ``enabled`` is false or not on a terminal."""
 
     def __init__(self, t_end: float, *, interval: float | None = None, enabled: bool | None = None, desc: str = "simulate"):
+        check_interval(interval, "ProgressBar")
         self.t_end = t_end
         self.interval = interval if interval is not None else max(t_end / 200.0, 1e-12)
         self.enabled = sys.stderr.isatty() if enabled is None else enabled

@@ -9,6 +9,8 @@ from enum import Enum
 import numpy as np
 
 from ..errors import ConfigError
+from ..ranges import MAX_BUMP, MAX_LENGTH, require_range, require_speed
+from ..units import require_real
 from .problem import Grid
 
 
@@ -47,10 +49,23 @@ class Perturbation:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "kind", PerturbationKind.parse(self.kind))
+        require_real(self.width, name="perturbation width", unit="m")
         if not (self.width > 0 and math.isfinite(self.width)):
             raise ConfigError(f"perturbation width = {self.width!r} m must be > 0")
-        if self.amplitude is not None and not math.isfinite(self.amplitude):
-            raise ConfigError(f"perturbation amplitude = {self.amplitude!r} must be finite")
+        require_range(self.width, name="perturbation width", low=0.0, high=MAX_LENGTH, unit="m")
+        if self.position is not None:
+            require_real(self.position, name="perturbation position", unit="m")
+            if not math.isfinite(self.position):
+                raise ConfigError(f"perturbation position = {self.position!r} m must be finite")
+        if self.amplitude is not None:
+            require_real(self.amplitude, name="perturbation amplitude")
+            if not math.isfinite(self.amplitude):
+                raise ConfigError(f"perturbation amplitude = {self.amplitude!r} must be finite")
+            if self.kind is PerturbationKind.TAP:
+                require_speed(self.amplitude, name="tap amplitude")
+            elif self.kind is PerturbationKind.BUMP:
+                require_range(self.amplitude, name="bump amplitude", low=-MAX_BUMP, high=MAX_BUMP, unit="m",
+                              low_open=False)
 
 
 def initial_layer(

@@ -8,8 +8,10 @@ from enum import Enum
 
 import numpy as np
 
-from ..errors import ConfigError
+from ..errors import ArgumentTypeError, ConfigError
 from ..friction.base import FrictionLaw
+from ..ranges import MAX_DRY_THICKNESS, MAX_GRAVITY, require_range, require_speed
+from ..units import require_count, require_real
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -21,10 +23,11 @@ class Grid:
     cells: int
 
     def __post_init__(self) -> None:
+        require_real(self.x_min, name="Grid x_min", unit="m")
+        require_real(self.x_max, name="Grid x_max", unit="m")
         if not (math.isfinite(self.x_min) and math.isfinite(self.x_max) and self.x_max > self.x_min):
             raise ConfigError(f"grid needs finite x_min < x_max, got [{self.x_min!r}, {self.x_max!r}] m")
-        if int(self.cells) != self.cells or self.cells < 4:
-            raise ConfigError(f"cells = {self.cells!r} must be an integer >= 4")
+        object.__setattr__(self, "cells", require_count(self.cells, name="Grid cells", minimum=4))
 
     @classmethod
     def from_spacing(cls, *, length: float, dx: float, x_min: float = 0.0) -> "Grid":
@@ -85,8 +88,12 @@ class InflowState:
     u: float
 
     def __post_init__(self) -> None:
+        require_real(self.h, name="inflow h", unit="m")
+        require_real(self.u, name="inflow u", unit="m/s")
         if not (math.isfinite(self.h) and self.h >= 0 and math.isfinite(self.u)):
             raise ConfigError(f"inflow needs finite h >= 0 and finite u, got h = {self.h!r} m, u = {self.u!r} m/s")
+        require_range(self.h, name="inflow h", low=0.0, high=1.0, unit="m", low_open=False)
+        require_speed(self.u, name="inflow u")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -97,18 +104,38 @@ class Problem:
     zeta: float
     """Slope angle ζ (rad)."""
     friction: FrictionLaw
-    g: float = 9.81
-    """Gravitational acceleration (m s⁻²)."""
+    g: float | None = None
+    """Gravitational acceleration (m s⁻²); default the friction law's ``g`` (9.81 for a law without one).
+    A value that differs from the law's ``g`` is refused: the law's thicknesses were fitted with it."""
     left: Boundary = Boundary.CLOSED
     right: Boundary = Boundary.OUTFLOW
     inflow_left: InflowState | None = None
     inflow_right: InflowState | None = None
 
     def __post_init__(self) -> None:
-        if not (math.isfinite(self.zeta) and -math.pi / 2 < self.zeta < math.pi / 2):
-            raise ConfigError(f"slope angle {math.degrees(self.zeta)!r} deg must lie in (-90, 90)")
-        if not (math.isfinite(self.g) and self.g > 0):
-            raise ConfigError(f"g = {self.g!r} m/s^2 must be > 0")
+        if not isinstance(self.grid, Grid):
+            raise ArgumentTypeError(f"Problem grid = {self.grid!r} must be a Grid, not {type(self.grid).__name__}")
+        if not isinstance(self.friction, FrictionLaw):
+            raise ArgumentTypeError(f"Problem friction = {self.friction!r} must be a friction law (e.g. "
+                                    f"HystereticFriction, CoulombFriction, NoFriction), not {type(self.friction).__name__}")
+        require_real(self.zeta, name="Problem zeta", unit="rad")
+        if not (math.isfinite(self.zeta) and 0.0 <= self.zeta < math.pi / 2):
+            raise ConfigError(f"slope angle zeta = {math.degrees(self.zeta)!r} deg must lie in [0, 90) deg "
+                              f"(x points downslope; a negative angle is the same slope seen from the other end)")
+        law_g = getattr(self.friction, "g", None)
+        if self.g is None:
+            object.__setattr__(self, "g", float(law_g) if law_g is not None else 9.81)
+        else:
+            require_real(self.g, name="Problem g", unit="m/s^2")
+            if law_g is not None and not math.isclose(float(self.g), float(law_g), rel_tol=1e-12):
+                raise ConfigError(f"Problem g = {self.g!r} m/s^2 differs from the friction law's g = {law_g!r} m/s^2; "
+                                  f"leave g out to take the law's, or build the law with this g")
+            object.__setattr__(self, "g", float(self.g))
+        require_range(self.g, name="g", low=0.0, high=MAX_GRAVITY, unit="m/s^2")
+        for name in ("inflow_left", "inflow_right"):
+            state = getattr(self, name)
+            if state is not None and not isinstance(state, InflowState):
+                raise ArgumentTypeError(f"Problem {name} = {state!r} must be an InflowState or None")
         object.__setattr__(self, "left", Boundary.parse(self.left, where="left boundary"))
         object.__setattr__(self, "right", Boundary.parse(self.right, where="right boundary"))
         if (self.left is Boundary.PERIODIC) != (self.right is Boundary.PERIODIC):
@@ -146,11 +173,15 @@ class SolverOptions:
     max_steps: int = 50_000_000
 
     def __post_init__(self) -> None:
+        for name in ("cfl", "limiter_theta", "dry_thickness"):
+            require_real(getattr(self, name), name=f"SolverOptions {name}")
+        object.__setattr__(self, "max_steps", require_count(self.max_steps, name="SolverOptions max_steps", minimum=1))
         if not (0 < self.cfl <= 0.5):
             raise ConfigError(f"cfl = {self.cfl!r} must lie in (0, 0.5] (positivity of h needs cfl <= 1/2)")
         if not (1.0 <= self.limiter_theta <= 2.0):
             raise ConfigError(f"limiter_theta = {self.limiter_theta!r} must lie in [1, 2]")
         if not (self.dry_thickness > 0 and math.isfinite(self.dry_thickness)):
             raise ConfigError(f"dry_thickness = {self.dry_thickness!r} m must be > 0")
+        require_range(self.dry_thickness, name="dry_thickness", low=0.0, high=MAX_DRY_THICKNESS, unit="m")
         if self.backend not in BACKENDS:
             raise ConfigError(f"backend = {self.backend!r}; valid values are {', '.join(map(repr, BACKENDS))}")

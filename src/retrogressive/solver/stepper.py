@@ -16,7 +16,10 @@ from typing import Any, Protocol, Sequence
 
 import numpy as np
 
-from ..errors import ConfigError, SimulationBlowUp
+from ..errors import ArgumentTypeError, ConfigError, SimulationBlowUp
+from ..resources import BYTES_PER_CELL_SOLVER, require_memory
+from ..units import require_real
+from .callbacks import check_interval
 from . import kernels_numpy
 from .problem import BOUNDARY_CODES, Problem, SolverOptions
 
@@ -170,8 +173,18 @@ def simulate(
     negative; the callbacks are finished first with the last good state (so an output writer
     saves it).  A ``KeyboardInterrupt`` likewise finishes the callbacks, then propagates.
     """
+    if not isinstance(problem, Problem):
+        raise ArgumentTypeError(f"simulate problem = {problem!r} must be a Problem, not {type(problem).__name__}")
+    if not isinstance(options, SolverOptions):
+        raise ArgumentTypeError(f"simulate options = {options!r} must be a SolverOptions, not {type(options).__name__}")
+    require_real(t_end, name="simulate t_end", unit="s")
     if not (math.isfinite(t_end) and t_end >= 0):
         raise ConfigError(f"t_end = {t_end!r} s must be a finite number >= 0")
+    for cb in callbacks:
+        if not all(hasattr(cb, attr) for attr in ("interval", "start", "finish")) or not callable(cb):
+            raise ArgumentTypeError(f"callback {cb!r} lacks interval, start(sim), __call__(sim) or finish(sim, status)")
+        check_interval(cb.interval, type(cb).__name__)
+    require_memory(BYTES_PER_CELL_SOLVER * problem.grid.cells, what=f"a {problem.grid.cells}-cell grid")
     h = np.array(h_init, dtype=np.float64, copy=True)
     u = np.zeros_like(h) if u_init is None else np.array(u_init, dtype=np.float64, copy=True)
     _validate_initial(problem, h, u)
@@ -179,11 +192,6 @@ def simulate(
     sim = Simulation(problem=problem, options=options, h=h, m=m)
     sim.initial_mass = sim.mass
 
-    kernels = _kernels(options.backend)
-    if options.backend == "numba":
-        warm_up()
-    elif options.backend == "numba-parallel":
-        warm_up(parallel=True)
     n = problem.grid.cells
     params = pack_params(problem, options)
     codes = np.array([BOUNDARY_CODES[problem.left], BOUNDARY_CODES[problem.right]], dtype=np.int64)
@@ -209,6 +217,13 @@ def simulate(
     status = "completed"
     last_good = (h.copy(), m.copy(), sim.t, sim.steps, sim.mass_out_left, sim.mass_out_right)
     try:
+        # Compile (or load) the kernels here, after the callbacks started: Ctrl-C while compiling
+        # is an interrupt at t = 0 that the recorders finish with the initial state.
+        kernels = _kernels(options.backend)
+        if options.backend == "numba":
+            warm_up()
+        elif options.backend == "numba-parallel":
+            warm_up(parallel=True)
         while sim.t < t_end:
             due = [next_call(cb) for cb in callbacks if cb.interval is not None]
             t_stop = min([t_end] + due)
