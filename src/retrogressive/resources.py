@@ -54,4 +54,4 @@ def require_memory(needed: float, *, what: str) -> None:
     available = available_memory()
     if available is not None and needed > available:
         raise ResourceError(f"{what} needs about {format_bytes(needed)} of memory, but only "
-                            f"{format_bytes(available)} is available; use fewer cells or a longer output interval")
+                            f"{format_bytes(available)} is available; use fewer cells, a shorter t_end or longer output intervals")

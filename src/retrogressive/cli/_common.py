@@ -24,10 +24,12 @@ import click
 
 from ..errors import DomainError, RetrogressiveError
 from ..friction import HystereticFriction, MATERIALS, material as material_law
-from ..units import parse_length
+from ..units import parse_length, slope_angle_from_degrees
 
 DEFAULT_MATERIAL = "glass_ballotini_2019"
 EXIT_USAGE = 2
+EXIT_INTERRUPTED = 130
+"""128 + SIGINT, the shell's status of a command stopped by Ctrl-C."""
 
 
 class LengthType(click.ParamType):
@@ -51,22 +53,42 @@ class LengthType(click.ParamType):
         return metres
 
 
+class DomainLengthType(click.ParamType):
+    """A positive domain length (chute length, layer end, width, position, radius) WITH its unit: ``100mm``, ``0.1m``.
+
+    A bare number is refused: 0.15 is as likely meant in metres as in millimetres.  Returns metres.
+    """
+
+    name = "LENGTH+UNIT"
+
+    def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> float:
+        if isinstance(value, float):
+            return value
+        label = "--" + param.name.replace("_", "-") if param is not None and param.name else "length"
+        try:
+            metres = parse_length(str(value), default_unit=None, name=label)
+        except DomainError as exc:
+            self.fail(str(exc), param, ctx)
+        if not metres > 0:
+            self.fail(f"{label} {value!r} must be a length > 0", param, ctx)
+        return metres
+
+
 class AngleType(click.ParamType):
-    """A slope angle in degrees, strictly between 0 and 90.  Returns radians."""
+    """A slope angle in degrees, strictly between 0 and 90 (the one rule of :mod:`retrogressive.units`).  Returns radians."""
 
     name = "DEGREES"
 
     def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> float:
+        label = "--" + param.name.replace("_", "-") if param is not None and param.name else "angle"
         try:
-            degrees = float(value)
-        except (TypeError, ValueError):
-            self.fail(f"{value!r} is not an angle in degrees (e.g. 27.5)", param, ctx)
-        if not (math.isfinite(degrees) and 0.0 < degrees < 90.0):
-            self.fail(f"angle {value!r} deg must lie in (0, 90) deg", param, ctx)
-        return math.radians(degrees)
+            return slope_angle_from_degrees(value, name=label)
+        except DomainError as exc:
+            self.fail(str(exc), param, ctx)
 
 
 LENGTH = LengthType()
+DOMAIN_LENGTH = DomainLengthType()
 ANGLE = AngleType()
 
 json_option = click.option(
@@ -175,11 +197,14 @@ class RetrogressiveGroup(click.Group):
             fail(exc.format_message())
         except RetrogressiveError as exc:
             fail(str(exc))
-        except click.Abort:
+        except click.Abort as exc:
+            if isinstance(exc.__cause__ or exc.__context__, KeyboardInterrupt):
+                click.echo("interrupted", err=True)
+                sys.exit(EXIT_INTERRUPTED)
             fail("aborted")
         except KeyboardInterrupt:
             click.echo("interrupted", err=True)
-            sys.exit(130)
+            sys.exit(EXIT_INTERRUPTED)
         sys.exit(rv if isinstance(rv, int) else 0)
 
 

@@ -13,21 +13,29 @@ import click
 
 
 @click.command("reproduce")
-@click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path),
-              default=Path("retrogressive-output"), show_default=True,
-              help="Output folder: data/, figures/, movies/, report.html and report.json.")
+@click.option("--out", "out_dir", type=click.Path(file_okay=False),
+              default="retrogressive-output", show_default=True,
+              help="Output folder: data/, figures/, movies/, report.html and report.json. Checked (writable, "
+                   "not used by another reproduce) before any work.")
 @click.option("--quick", is_flag=True, help="Coarse grids (about a minute): for previews and tests.")
 @click.option("--force", is_flag=True, help="Recompute the cached simulation and maps in OUT/data.")
 @click.option("--json", "as_json", is_flag=True, help="Print report.json (the table of quoted numbers) to stdout.")
 @click.option("--progress/--no-progress", default=None, help="Progress bar on stderr (default: when a terminal).")
 def reproduce_command(out_dir: Path, quick: bool, force: bool, as_json: bool, progress: bool | None) -> None:
-    """Reproduce figures 6-13 and movies 5-6 of Russell et al. (2019) and write report.html."""
-    from ..errors import ConfigError
-    from ..figures.reproduce import reproduce
+    """Reproduce figures 6-13 and movies 5-6 of Russell et al. (2019) and write report.html.
 
-    if out_dir.exists() and not out_dir.is_dir():
-        raise ConfigError(f"--out {str(out_dir)!r} exists and is not a folder")
-    page = reproduce(out_dir, quick=quick, force=force, progress=progress)
+    What is kept: the simulation and the fig. 13 maps in OUT/data are cached and reused by the
+    next call (each file carries a SHA-256 of its data; a damaged or foreign file is named and
+    recomputed).  Every file is written atomically, so Ctrl-C (exit status 130) leaves each one
+    either complete or as it was; the figures, movies and report are redrawn on every call.
+    """
+    from ..figures.reproduce import reproduce
+    from ..io import OutputLock, check_output_dir
+    from ..io.atomic import interrupt_once
+
+    out_dir = check_output_dir(out_dir)
+    with OutputLock(out_dir, inside=True), interrupt_once():
+        page = reproduce(out_dir, quick=quick, force=force, progress=progress)
     report = json.loads((page.parent / "report.json").read_text(encoding="utf-8"))
     if as_json:
         click.echo(json.dumps(report, indent=2, ensure_ascii=False))

@@ -10,17 +10,20 @@ from pathlib import Path
 import click
 
 from ..errors import ConfigError, SimulationBlowUp
-from ..units import parse_length
-from ._common import json_safe
+from ..units import parse_length, slope_angle_from_degrees
+from ._common import DOMAIN_LENGTH, json_safe
 
 
 @click.command("simulate")
 @click.argument("config", required=False, type=click.Path(dir_okay=False, path_type=Path))
-@click.option("--angle", type=float, default=None, help="Slope angle ζ in degrees [default: 27.5].")
-@click.option("--h0", default=None, help="Static layer thickness, e.g. 1mm or 0.001m; a bare number means mm [default: 1mm].")
-@click.option("--length", "length", default=None, help="Chute length (bare number = mm) [default: 100mm].")
-@click.option("--layer-end", default=None, help="Where the static layer ends (bare number = mm) [default: 60mm]; "
-              "equal to --length fills the chute.")
+@click.option("--angle", default=None, help="Slope angle ζ in degrees, in (0, 90) [default: 27.5].")
+@click.option("--h0", default=None, help="Static layer thickness, e.g. 1mm or 0.001m; a bare number means mm "
+              "(thicknesses only) [default: 1mm].")
+@click.option("--length", "length", type=DOMAIN_LENGTH, default=None,
+              help="Chute length WITH a unit, e.g. 100mm or 0.1m (a bare number is refused) [default: 100mm].")
+@click.option("--layer-end", type=DOMAIN_LENGTH, default=None,
+              help="Where the static layer ends, WITH a unit (e.g. 60mm) [default: 60mm]; it must not lie beyond "
+                   "the chute; equal to --length fills the chute.")
 @click.option("--cells", type=int, default=None, help="Number of grid cells [default: 2000, Δx = 0.05 mm].")
 @click.option("--t-end", type=float, default=None, help="Simulated time in seconds [default: 0.6].")
 @click.option("--perturbation", type=click.Choice(["none", "ruler", "tap", "bump"]), default=None,
@@ -30,37 +33,44 @@ from ._common import json_safe
 @click.option("--beta-star", type=float, default=None, help="Override β*.")
 @click.option("--backend", type=click.Choice(["numba", "numba-parallel", "numpy"]), default=None,
               help="Kernel backend [default: numba, one core].")
-@click.option("--out", "out", type=click.Path(dir_okay=False, path_type=Path), default=Path("retrogressive-simulation.nc"),
-              show_default=True, help="netCDF file to write (atomically).")
+@click.option("--out", "out", type=click.Path(dir_okay=False), default="retrogressive-simulation.nc",
+              show_default=True, help="netCDF file to write (atomically). Checked before the run; an existing file "
+                                      "is replaced only if retrogressive wrote it (else give --force).")
+@click.option("--force", is_flag=True, help="Replace --out (and its .partial.nc) even if another program wrote it.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON summary (SI units) and no progress bar.")
 def simulate_command(config, angle, h0, length, layer_end, cells, t_end, perturbation, material, kappa, beta_star,
-                     backend, out, as_json):
+                     backend, out, force, as_json):
     """Simulate a retrogressive failure (default: the paper's fig. 7) and write a netCDF file.
 
     CONFIG is an optional TOML file (see docs/configuration.md); options given on the command
-    line override it.  Lengths take a unit (mm, cm, m); a bare number means millimetres.
-    Angles are in degrees, times in seconds.
+    line override it.  Domain lengths (--length, --layer-end) need a unit (mm, cm, m, um); only
+    the thickness --h0 may be a bare number, meaning millimetres.  Angles are in degrees, times
+    in seconds.  Ctrl-C stops the run (exit status 130) and saves the last good state to
+    OUT.partial.nc; a second run with the same --out while one is running fails at once.
     """
     from ..cases import FailureCase, run_case
     from ..friction import material as material_preset
-    from ..io import load_config, write_netcdf
+    from ..io import OutputLock, check_output_file, load_config, write_netcdf
+    from ..io.atomic import interrupt_once
 
     case = load_config(config) if config is not None else FailureCase()
     changes = {}
     if angle is not None:
-        if not (0.0 < angle < 90.0):
-            raise ConfigError(f"--angle {angle!r} deg must lie in (0, 90)")
-        changes["zeta"] = math.radians(angle)
+        changes["zeta"] = slope_angle_from_degrees(angle, name="--angle")
     if h0 is not None:
         value = parse_length(h0, name="--h0")
         if not (value > 0):
             raise ConfigError(f"--h0 {h0!r} must be a thickness > 0")
         changes["h0"] = value
-    for name, value in (("length", length), ("layer_end", layer_end)):
-        if value is not None:
-            changes[name] = parse_length(value, name="--" + name.replace("_", "-"))
-    if length is not None and layer_end is None and case.layer_end > changes["length"]:
-        changes["layer_end"] = changes["length"]
+    if length is not None:
+        changes["length"] = length
+    if layer_end is not None:
+        changes["layer_end"] = layer_end
+    chute, end = changes.get("length", case.length), changes.get("layer_end", case.layer_end)
+    if end > chute:
+        given = "--layer-end" if layer_end is not None else "the layer end"
+        raise ConfigError(f"{given} {end * 1e3:g} mm lies beyond the chute end --length {chute * 1e3:g} mm; "
+                          f"give --layer-end <= --length ({chute * 1e3:g}mm fills the chute)")
     if cells is not None:
         changes["cells"] = cells
     if t_end is not None:
@@ -79,14 +89,16 @@ def simulate_command(config, angle, h0, length, layer_end, cells, t_end, perturb
         changes["options"] = replace(case.options, backend=backend)
     case = replace(case, **changes)
     case.problem  # validate the whole problem before any work
+    out = check_output_file(out, force=force)  # ... and the targets
+    partial = check_output_file(partial_path(out), force=force, what="--out (its .partial.nc)")
 
-    try:
-        result = run_case(case, progress=None if not as_json else False)
-    except (SimulationBlowUp, KeyboardInterrupt) as exc:
-        snapshots, track = exc.partial_recorders
-        _save_partial(case, snapshots, track, out, exc)
-        raise
-    write_netcdf(result.dataset, out)
+    with OutputLock(out), interrupt_once():
+        try:
+            result = run_case(case, progress=None if not as_json else False)
+        except (SimulationBlowUp, KeyboardInterrupt) as exc:
+            _save_partial(case, getattr(exc, "partial_recorders", None), partial, exc)
+            raise
+        write_netcdf(result.dataset, out)
     summary = result.summary() | {"output": str(out)}
     if as_json:
         click.echo(json.dumps(json_safe(summary)))
@@ -94,17 +106,29 @@ def simulate_command(config, angle, h0, length, layer_end, cells, t_end, perturb
         _print_summary(summary)
 
 
-def _save_partial(case, snapshots, track, out: Path, exc: BaseException) -> None:
-    """Write what was computed up to the last good state next to ``out`` (never over it)."""
-    from ..cases import partial_dataset
-    from ..io import write_netcdf
+def partial_path(out: Path) -> Path:
+    """Where a stopped run saves its last good state: ``NAME.partial.nc`` beside ``out``."""
+    return out.with_name(out.stem + ".partial.nc")
 
-    partial = out.with_name(out.stem + ".partial.nc")
-    status = "interrupted" if isinstance(exc, KeyboardInterrupt) else "blew_up"
-    ds = partial_dataset(case, snapshots, track, status)
-    write_netcdf(ds, partial)
-    t_last = snapshots.times[-1] if snapshots.times else 0.0
-    click.echo(f"the last good state (t = {t_last:.4g} s) was saved to {partial}", err=True)
+
+def _save_partial(case, recorders, partial: Path, exc: BaseException) -> None:
+    """Write what was computed up to the last good state to ``partial`` (never over the output).
+
+    Runs with SIGINT and SIGTERM held back, so that repeated Ctrl-C cannot lose the file.
+    """
+    from ..cases import partial_dataset
+    from ..io import deferred_interrupts, write_netcdf
+
+    with deferred_interrupts():
+        snapshots, track = recorders if recorders is not None else (None, None)
+        if snapshots is None or not snapshots.times:
+            click.echo("stopped before the first state was recorded; nothing to save", err=True)
+            return
+        status = "interrupted" if isinstance(exc, KeyboardInterrupt) else "blew_up"
+        ds = partial_dataset(case, snapshots, track, status)
+        write_netcdf(ds, partial)
+        t_last = snapshots.times[-1]
+        click.echo(f"the last good state (t = {t_last:.4g} s) was saved to {partial}", err=True)
 
 
 def _print_summary(s) -> None:

@@ -27,6 +27,7 @@ from matplotlib.path import Path as MplPath  # noqa: E402
 
 from ..errors import ConfigError, RetrogressiveError  # noqa: E402
 from ..io.atomic import atomic_path  # noqa: E402
+from ..io.netcdf import checksum_matches  # noqa: E402
 
 STYLE = Path(__file__).with_name("paper.mplstyle")
 
@@ -196,6 +197,8 @@ def ensure_simulation(data_dir: Path, *, quick: bool, force: bool = False, progr
     path = simulation_path(data_dir, res)
     if path.exists() and not force and _usable(path, res):
         return path
+    if path.exists() and not force and not _intact(path):
+        warn_damaged(path)
     from ..cases import FailureCase, run_case
     from ..io.netcdf import write_netcdf
 
@@ -213,11 +216,30 @@ def _usable(path: Path, res: Resolution) -> bool:
         import xarray as xr
 
         with xr.open_dataset(path, engine="netcdf4") as ds:
-            return (int(ds.attrs.get("cells", -1)) == res.cells and ds.attrs.get("status") == "completed"
+            return (checksum_matches(ds) and int(ds.attrs.get("cells", -1)) == res.cells and ds.attrs.get("status") == "completed"
                     and math.isclose(float(ds["t"].values[1] - ds["t"].values[0]), res.output_interval, rel_tol=1e-6)
                     and same_parameters(ds.attrs, FailureCase(cells=res.cells).attributes()))
     except Exception:  # unreadable or foreign file: simulate again
         return False
+
+
+def _intact(path: Path) -> bool:
+    """True if ``path`` opens and its data match the checksum stored in it."""
+    try:
+        import xarray as xr
+
+        with xr.open_dataset(path, engine="netcdf4") as ds:
+            return checksum_matches(ds)
+    except Exception:
+        return False
+
+
+def warn_damaged(path: Path) -> None:
+    """Say on stderr that a cached file is damaged (its data do not match its checksum) and is recomputed."""
+    import sys
+
+    print(f"warning: cached file {path} is damaged or was not written by retrogressive "
+          f"(its data do not match the stored checksum); recomputing it", file=sys.stderr)
 
 
 def same_parameters(stored: dict, expected: dict) -> bool:

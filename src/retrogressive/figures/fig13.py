@@ -15,9 +15,9 @@ from matplotlib.ticker import MultipleLocator
 from ..exact import bounds
 from ..exact.speed_map import wave_speed_map
 from ..friction import glass_ballotini_2019
-from ..io.netcdf import open_simulation, write_netcdf
+from ..io.netcdf import checksum_matches, open_simulation, write_netcdf
 from ._common import (
-    FULL_WIDTH, GREEN, RED, cm_s, deg, main, mm, new_figure, paper_style, rad, resolution, same_parameters, save,
+    FULL_WIDTH, GREEN, RED, cm_s, deg, main, mm, new_figure, paper_style, rad, resolution, same_parameters, save, warn_damaged,
 )
 
 NAME = "fig13"
@@ -45,7 +45,9 @@ def speed_map(data_dir: Path | None, kappa: float, n: int, force: bool) -> xr.Da
             cached = open_simulation(path)
         except Exception:  # unreadable cache: compute again
             cached = None
-        if cached is not None and same_parameters(cached.attrs, law.describe()):
+        if cached is not None and not checksum_matches(cached):
+            warn_damaged(path)
+        elif cached is not None and same_parameters(cached.attrs, law.describe()):
             return cached
     zs = np.linspace(*ANGLE_RANGE_DEG, n)
     h0s = np.linspace(H0_MAX_MM / n, H0_MAX_MM, n) * 1e-3

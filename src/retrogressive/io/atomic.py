@@ -91,16 +91,22 @@ def atomic_path(target: str | os.PathLike) -> Iterator[Path]:
             tmp_path.unlink()
 
 
+_deferring = 0
+
+
 @contextlib.contextmanager
 def deferred_interrupts() -> Iterator[list[int]]:
     """Hold SIGINT and SIGTERM back for the duration of the block, then act on them.
 
-    The signals that arrive meanwhile are collected in the yielded list; after the block a held
-    SIGINT raises :class:`KeyboardInterrupt` and a held SIGTERM is re-sent with the old handler
-    in place.  Outside the main thread (where Python cannot set handlers) this does nothing.
+    The signals that arrive meanwhile are collected in the yielded list; after the block each one
+    held is passed to the handler that was in place before (so a plain SIGINT then raises
+    :class:`KeyboardInterrupt`, and one under :func:`interrupt_once` that is already stopping is
+    ignored).  Nested blocks hold until the outermost ends.  Outside the main thread (where
+    Python cannot set handlers) this does nothing.
     """
+    global _deferring
     held: list[int] = []
-    if threading.current_thread() is not threading.main_thread():
+    if threading.current_thread() is not threading.main_thread() or _deferring:
         yield held
         return
     previous = {}
@@ -110,12 +116,40 @@ def deferred_interrupts() -> Iterator[list[int]]:
 
     for signum in (signal.SIGINT, signal.SIGTERM):
         previous[signum] = signal.signal(signum, hold)
+    _deferring += 1
     try:
         yield held
     finally:
+        _deferring -= 1
         for signum, handler in previous.items():
             signal.signal(signum, handler)
-    if signal.SIGTERM in held:
-        signal.raise_signal(signal.SIGTERM)
-    if signal.SIGINT in held:
-        raise KeyboardInterrupt
+    for signum in dict.fromkeys(held):
+        handler = previous[signum]
+        if callable(handler):
+            handler(signum, None)
+        elif handler == signal.SIG_DFL:
+            signal.raise_signal(signum)
+
+
+@contextlib.contextmanager
+def interrupt_once() -> Iterator[None]:
+    """The first Ctrl-C (SIGINT) raises :class:`KeyboardInterrupt`; later ones are ignored until the block ends.
+
+    A command that saves a partial result on interrupt runs under this, so that repeated Ctrl-C
+    cannot interrupt the save.  Outside the main thread this does nothing.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    stopping = []
+
+    def first_only(signum, frame):  # noqa: ARG001
+        if not stopping:
+            stopping.append(signum)
+            raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGINT, first_only)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)

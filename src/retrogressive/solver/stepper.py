@@ -84,10 +84,16 @@ class Simulation:
 
     @property
     def mass_balance_error(self) -> float:
-        """|M(0) − M(t) − outflow| / M(0), zero to rounding for a conservative scheme."""
-        if self.initial_mass == 0:
+        """|M(0) − M(t) − net outflow| / (M(0) + inflow), zero to rounding for a conservative scheme.
+
+        The scale is the initial mass plus the mass fed in through inflow boundaries, so that a run
+        that starts empty and is filled by an inflow reports its true balance error, not 0.
+        """
+        fed = max(-self.mass_out_left, 0.0) + max(-self.mass_out_right, 0.0)
+        scale = self.initial_mass + fed
+        if scale == 0:
             return 0.0
-        return abs(self.initial_mass - self.mass - self.mass_out_left - self.mass_out_right) / self.initial_mass
+        return abs(self.initial_mass - self.mass - self.mass_out_left - self.mass_out_right) / scale
 
 
 @dataclass(frozen=True)
