@@ -55,7 +55,7 @@ BAD = [
     (["--h0", "1parsec"], "unit"),
     (["--cells", "2"], "cells"),
     (["--t-end", "-1"], "t_end"),
-    (["--layer-end", "200mm"], "layer_end"),
+    (["--layer-end", "200mm"], "--layer-end"),
     (["--material", "sand"], "material"),
     (["--perturbation", "kick"], "perturbation"),
 ]
@@ -119,7 +119,7 @@ def test_help_mentions_units():
 def test_blown_up_case_saves_last_good_state_beside_the_output(tmp_path):
     """The simulate command's recovery path: the recorders' last good state goes to NAME.partial.nc."""
     from retrogressive.cases import FailureCase, run_case
-    from retrogressive.cli.simulate import _save_partial
+    from retrogressive.cli.simulate import _save_partial, partial_path
 
     unstable = SolverOptions()
     object.__setattr__(unstable, "cfl", 5.0)  # far beyond the stable limit, bypassing validation
@@ -128,8 +128,7 @@ def test_blown_up_case_saves_last_good_state_beside_the_output(tmp_path):
     out.write_bytes(b"previous result")
     with pytest.raises(SimulationBlowUp) as info:
         run_case(case)
-    snapshots, track = info.value.partial_recorders
-    _save_partial(case, snapshots, track, out, info.value)
+    _save_partial(case, info.value.partial_recorders, partial_path(out), info.value)
     assert out.read_bytes() == b"previous result"  # never overwritten
     partial = xr.open_dataset(tmp_path / "run.partial.nc")
     assert partial.attrs["status"] == "blew_up"

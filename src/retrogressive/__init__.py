@@ -19,6 +19,10 @@ try:
 except PackageNotFoundError:  # pragma: no cover - running from a source tree
     __version__ = "0.0.0+unknown"
 
+from . import numba_cache as _numba_cache
+
+_numba_cache.configure()  # before any kernel module imports numba: a read-only install must still run
+
 from .errors import ConfigError, DomainError, ExistenceError, RetrogressiveError, SimulationBlowUp
 from .friction import (
     CoulombFriction, HystereticFriction, NoFriction, glass_ballotini_2019, material, pouliquen_forterre_2002,

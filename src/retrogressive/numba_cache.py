@@ -1,0 +1,106 @@
+"""A writable home for Numba's on-disk cache of compiled kernels, or none: never a failure.
+
+The kernels are compiled with ``cache=True``.  Numba stores the machine code beside the source
+(``__pycache__``) or in the user's cache folder (``~/.cache/numba``), and *refuses to define* a
+cached function when neither can be written ("cannot cache function ...: no locator
+available"), e.g. for a read-only installation run with a read-only HOME.  :func:`configure`
+runs once when the package is imported, before Numba is, and picks in order:
+
+1. the package's own ``__pycache__`` folders or the user's cache folder, when writable
+   (Numba's defaults; nothing is changed);
+2. ``retrogressive-numba-cache-UID`` in ``$TMPDIR``, ``/tmp`` or ``/var/tmp`` (via
+   ``NUMBA_CACHE_DIR``), when it can be made and belongs to this user alone;
+3. no cache: the kernels compile in every process (a few seconds), with one warning.
+"""
+
+from __future__ import annotations
+
+import os
+import stat
+import sys
+import tempfile
+import warnings
+from pathlib import Path
+
+_PACKAGE = Path(__file__).parent
+_CACHED_SOURCES = ("solver", "exact")
+"""Sub-packages holding ``cache=True`` kernels."""
+
+mode: str | None = None
+"""What :func:`configure` chose: "default", the fallback folder, or "uncached"."""
+
+
+class NumbaCacheWarning(UserWarning):
+    """No folder can hold Numba's cache; kernels are compiled afresh in every process."""
+
+
+def _writable(folder: Path) -> bool:
+    """True if ``folder`` exists or can be created, and a file can be created in it (Numba's own test)."""
+    try:
+        os.makedirs(folder, exist_ok=True)
+        tempfile.TemporaryFile(dir=folder).close()
+        return True
+    except OSError:
+        return False
+
+
+def _user_cache_folder() -> Path:
+    return Path(os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache")) / "numba"
+
+
+def _private(folder: Path) -> bool:
+    """The fallback folder is used only if this user owns it and nobody else can write to it."""
+    try:
+        info = folder.lstat()
+    except OSError:
+        return False
+    return stat.S_ISDIR(info.st_mode) and info.st_uid == os.getuid() and not info.st_mode & 0o022
+
+
+def configure(*, force: bool = False) -> str:
+    """Choose where Numba caches (see the module docstring); return the choice.  Idempotent unless ``force``."""
+    global mode
+    if mode is not None and not force:
+        return mode
+    user_dir = os.environ.get("NUMBA_CACHE_DIR")
+    if user_dir and _writable(Path(user_dir)):
+        mode = "default"
+        return mode
+    if all(_writable(_PACKAGE / sub / "__pycache__") for sub in _CACHED_SOURCES) or _writable(_user_cache_folder()):
+        mode = "default"
+        return mode
+    temporary = [os.environ.get(name) for name in ("TMPDIR", "TEMP", "TMP")] + ["/tmp", "/var/tmp"]
+    for base in dict.fromkeys(t for t in temporary if t):  # never the working folder, unlike tempfile
+        fallback = Path(base) / f"retrogressive-numba-cache-{os.getuid()}"
+        try:
+            if not fallback.exists():
+                fallback.mkdir(mode=0o700)
+        except OSError:
+            continue
+        if _private(fallback) and _writable(fallback):
+            _use_cache_dir(str(fallback))
+            mode = str(fallback)
+            return mode
+    _disable_caching()
+    warnings.warn(
+        "no writable folder for Numba's cache (the package folder, ~/.cache and the temporary folder are "
+        "read-only); the kernels are compiled afresh in this process (a few seconds). Set NUMBA_CACHE_DIR "
+        "to a writable folder to cache them.", NumbaCacheWarning, stacklevel=2)
+    mode = "uncached"
+    return mode
+
+
+def _use_cache_dir(folder: str) -> None:
+    os.environ["NUMBA_CACHE_DIR"] = folder
+    if "numba" in sys.modules:  # already imported: its config has read the environment
+        import numba
+
+        numba.config.CACHE_DIR = folder
+
+
+def _disable_caching() -> None:
+    """Make ``cache=True`` a no-op: a dispatcher then compiles in memory only."""
+    os.environ.pop("NUMBA_CACHE_DIR", None)
+    from numba.core import dispatcher
+
+    dispatcher.Dispatcher.enable_caching = lambda self: None  # type: ignore[method-assign]
