@@ -93,7 +93,8 @@ class Simulation:
         scale = self.initial_mass + fed
         if scale == 0:
             return 0.0
-        return abs(self.initial_mass - self.mass - self.mass_out_left - self.mass_out_right) / scale
+        # grouped as a reader of the output file computes it: mass[0] - mass[-1] - outflow[-1]
+        return abs(self.initial_mass - self.mass - (self.mass_out_left + self.mass_out_right)) / scale
 
 
 @dataclass(frozen=True)
