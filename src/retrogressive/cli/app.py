@@ -17,9 +17,11 @@ from .wave import wave
 def main() -> None:
     """Retrogressive failure of a static granular layer (Russell et al. 2019, J. Fluid Mech. 869).
 
-    Thicknesses take a unit (1mm, 0.1cm, 0.001m, 950um); a bare number means millimetres.
-    Angles are slope inclinations in degrees.  Output is SI with --json, and mm, cm/s and degrees
-    otherwise.  Bad input ends with exit status 2 and a one-line "error: ..." message.
+    Thicknesses take a unit (1mm, 0.1cm, 0.001m, 950um); a bare number means millimetres, for
+    thicknesses only: domain lengths (chute length, layer end) must carry their unit.  Angles are
+    slope inclinations in degrees, in (0, 90).  Output is SI with --json, and mm, cm/s and degrees
+    otherwise.  Bad input ends with exit status 2 and a one-line "error: ..." message; Ctrl-C with
+    exit status 130.
     """
 
 
