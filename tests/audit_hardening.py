@@ -297,7 +297,7 @@ def signal_cases(tmp: Path) -> None:
         scratch = tmp / "scratch"
         scratch.mkdir()
         mounts = " && ".join(f"mount --bind {d} {d} && mount -o remount,bind,ro {d}" for d in (tree, home))
-        cmd = (f"{mounts} && HOME={home} PYTHONPATH={tree} TMPDIR={scratch} XDG_CACHE_HOME= NUMBA_CACHE_DIR= "
+        cmd = (f"{mounts} && cd {home} && env -u XDG_CACHE_HOME -u NUMBA_CACHE_DIR HOME={home} PYTHONPATH={tree} TMPDIR={scratch} "
                f"{sys.executable} -m retrogressive simulate --cells 100 --t-end 0.02 --out {tmp / 'ro_home.nc'} --json")
         res = subprocess.run(["unshare", "--mount", "sh", "-c", cmd], capture_output=True, text=True, timeout=300)
         if res.returncode == 0 and "Traceback" not in res.stderr:

@@ -299,15 +299,19 @@ def _start_long_run(tmp_path, extra=()):
     return proc, out
 
 
-def _wait_for_state(proc, timeout=60.0):
-    """Wait until the run is stepping (the numba kernels are loaded: a few seconds at most)."""
-    time.sleep(4.0)
+def _wait_for_state(proc, out, timeout=120.0):
+    """Wait until the run holds its lock (it then starts the recorders at once), plus a moment."""
+    lock = out.with_name(f".{out.name}.lock")
+    deadline = time.time() + timeout
+    while not lock.exists() and time.time() < deadline and proc.poll() is None:
+        time.sleep(0.05)
+    time.sleep(1.0)
     assert proc.poll() is None
 
 
 def test_sigint_exits_130_and_saves_the_partial_result(tmp_path):
     proc, out = _start_long_run(tmp_path)
-    _wait_for_state(proc)
+    _wait_for_state(proc, out)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err
@@ -320,7 +324,7 @@ def test_sigint_exits_130_and_saves_the_partial_result(tmp_path):
 
 def test_three_quick_sigints_do_not_lose_the_partial_file(tmp_path):
     proc, out = _start_long_run(tmp_path)
-    _wait_for_state(proc)
+    _wait_for_state(proc, out)
     for _ in range(3):
         proc.send_signal(signal.SIGINT)
         time.sleep(0.02)
@@ -537,7 +541,8 @@ def test_read_only_home_and_package_still_run(tmp_path):
 
     def run_in_namespace(read_only, out):
         mounts = " && ".join(f"mount --bind {d} {d} && mount -o remount,bind,ro {d}" for d in read_only)
-        cmd = (f"{mounts} && HOME={home} PYTHONPATH={tree} TMPDIR={cache_home} XDG_CACHE_HOME= "
+        cmd = (f"{mounts} && cd {home} && env -u XDG_CACHE_HOME -u NUMBA_CACHE_DIR HOME={home} PYTHONPATH={tree} "
+               f"TMPDIR={cache_home} "
                f"{sys.executable} -m retrogressive simulate --cells 100 --t-end 0.02 --out {out} --json")
         return subprocess.run(["unshare", "--mount", "sh", "-c", cmd], capture_output=True, text=True, timeout=300)
 
@@ -569,3 +574,24 @@ def test_no_writable_cache_folder_runs_uncached_with_one_warning(tmp_path):
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=ENV, timeout=300)
     assert res.returncode == 0, res.stderr
     assert res.stdout.split() == ["1", "NumbaCacheWarning", "completed"]
+
+
+def test_an_environment_error_in_any_command_is_one_line():
+    import errno
+
+    import click
+
+    from retrogressive.cli._common import RetrogressiveGroup
+
+    @click.group(cls=RetrogressiveGroup)
+    def group():
+        pass
+
+    @group.command()
+    def full():
+        raise OSError(errno.ENOSPC, "No space left on device", "/data/fig07.png")
+
+    result = CliRunner().invoke(group, ["full"])
+    assert result.exit_code == 2
+    assert result.output.strip() == ("error: no space left on device writing /data/fig07.png; "
+                                     "free some space or write elsewhere")

@@ -14,6 +14,7 @@ this package.
 
 from __future__ import annotations
 
+import errno
 import functools
 import json
 import math
@@ -197,6 +198,12 @@ class RetrogressiveGroup(click.Group):
             fail(exc.format_message())
         except RetrogressiveError as exc:
             fail(str(exc))
+        except OSError as exc:  # the environment, not the code: a full disk, a vanished folder, permissions
+            if exc.errno in (errno.ENOSPC, errno.EDQUOT):
+                fail(f"no space left on device writing {exc.filename or 'a file'}; free some space or write elsewhere")
+            if exc.filename is None:
+                raise
+            fail(f"cannot use {str(exc.filename)!r}: {exc.strerror or exc}")
         except click.Abort as exc:
             if isinstance(exc.__cause__ or exc.__context__, KeyboardInterrupt):
                 click.echo("interrupted", err=True)
