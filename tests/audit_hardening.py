@@ -337,6 +337,58 @@ def api_cases() -> None:
         "solve_wave(CoulombFriction.from_degrees(25.0), 0.48, 1e-3)\n")
 
 
+FUZZ_VALUES = ("nan", "inf", "-inf", "-1", "0", "", "abc", "1e400")
+FUZZ_OPTIONS = {
+    "simulate": ("--angle", "--h0", "--length", "--layer-end", "--cells", "--t-end", "--kappa", "--beta-star"),
+    "wave": ("--angle", "--h0", "--lambda", "--kappa", "--beta-star"),
+    "bounds": ("--angle", "--h0", "--kappa", "--beta-star"),
+}
+FUZZ_VALID = {("wave", "--lambda", "0")}
+"""lambda = 0 is the plug-flow limit of (4.1): a valid value."""
+
+
+def fuzz_cases(tmp: Path) -> None:
+    """Every numeric option of simulate, wave and bounds with every bad value, run in-process (fast)."""
+    sys.path.insert(0, str(SRC))
+    from click.testing import CliRunner
+
+    from retrogressive.cli.app import main as command_group
+
+    base = {"simulate": ["--cells", "100", "--t-end", "0.01", "--out", str(tmp / "f.nc")],
+            "wave": ["--angle", "27.5", "--h0", "1mm"], "bounds": ["--angle", "27.5"]}
+    runner = CliRunner()
+
+    def alarm(signum, frame):
+        raise TimeoutError
+
+    signal.signal(signal.SIGALRM, alarm)
+    for command, options in FUZZ_OPTIONS.items():
+        for option in options:
+            for value in FUZZ_VALUES:
+                if (command, option, value) in FUZZ_VALID:
+                    continue
+                args = [command, option, value] if (command, option) == ("bounds", "--h0") else \
+                    [command, *base[command], option, value]
+                for leftover in tmp.glob("f*.nc"):
+                    leftover.unlink()
+                case = f"{command} {option} {value!r}"
+                signal.alarm(int(HANG_S))
+                try:
+                    res = runner.invoke(command_group, args)
+                except TimeoutError:
+                    record("fuzzed CLI options", case, "hang", f"still running after {HANG_S:g} s")
+                    continue
+                finally:
+                    signal.alarm(0)
+                if isinstance(res.exception, TimeoutError):
+                    record("fuzzed CLI options", case, "hang", f"still running after {HANG_S:g} s")
+                    continue
+                text = res.output
+                if res.exception is not None and not isinstance(res.exception, SystemExit):
+                    text += f"\nTraceback\n{type(res.exception).__name__}: {res.exception}"
+                record("fuzzed CLI options", case, *judge_refusal(res.exit_code, "", text))
+
+
 def main() -> None:
     global SRC
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -355,6 +407,9 @@ def main() -> None:
             fn(tmp / group.replace(" ", "_"))
         print("API misuse", flush=True)
         api_cases()
+        print("fuzzed CLI options", flush=True)
+        (tmp / "fuzz").mkdir()
+        fuzz_cases(tmp / "fuzz")
     print()
     print("| what | tried | clean | traceback | hang | silently accepted | skipped |")
     print("|---|---:|---:|---:|---:|---:|---:|")

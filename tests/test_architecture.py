@@ -104,3 +104,16 @@ def test_no_import_cycles_between_subpackages():
     for start in edges:
         visit(start, [start], {start})
     assert cycles == []
+
+
+FOUNDATION = ("errors", "units", "ranges", "resources", "numba_cache")
+"""Top-level modules every layer may use: they import nothing else of the package but each other."""
+
+
+def test_foundation_modules_import_no_layer():
+    graph = import_graph()
+    allowed = {f"retrogressive.{name}" for name in FOUNDATION} | {"retrogressive"}
+    for name in FOUNDATION:
+        module = f"retrogressive.{name}"
+        upward = {t for t in graph.get(module, set()) if t.startswith("retrogressive.") and t not in allowed}
+        assert not upward, f"{module} imports {sorted(upward)}"

@@ -24,9 +24,23 @@ from . import numba_cache as _numba_cache
 _numba_cache.configure()  # before any kernel module imports numba: a read-only install must still run
 
 from .errors import ConfigError, DomainError, ExistenceError, RetrogressiveError, SimulationBlowUp
-from .friction import (
-    CoulombFriction, HystereticFriction, NoFriction, glass_ballotini_2019, material, pouliquen_forterre_2002,
-)
+
+_LAZY = {name: "friction" for name in (
+    "CoulombFriction", "HystereticFriction", "NoFriction", "glass_ballotini_2019", "material", "pouliquen_forterre_2002",
+)}
+"""Imported on first use (PEP 562), so that ``import retrogressive`` is light and the CLI can catch
+Ctrl-C while the heavy modules (numpy, numba, xarray) load."""
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        import importlib
+
+        value = getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 __all__ = [
     "__version__", "RetrogressiveError", "DomainError", "ExistenceError", "ConfigError", "SimulationBlowUp",

@@ -1,5 +1,5 @@
 """``python -m retrogressive`` runs the command line interface."""
 
-from .cli import main
+from .cli import run
 
-main(prog_name="retrogressive")
+run()

@@ -2,8 +2,31 @@
 
 Only this package talks to the terminal.  The physics, solver, exact, io and figures packages
 never import from it (``tests/test_architecture.py`` checks this).
+
+``main`` is the click group (for programs and tests); :func:`run` is the console script, which
+also turns a Ctrl-C that arrives while the modules are still loading into exit status 130.
 """
 
-from .app import main
+from __future__ import annotations
 
-__all__ = ["main"]
+import sys
+
+__all__ = ["main", "run"]
+
+
+def run(args=None, prog_name: str = "retrogressive") -> None:
+    """Entry point of the ``retrogressive`` command and of ``python -m retrogressive``."""
+    try:
+        from .app import main
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        sys.exit(130)
+    main(args, prog_name=prog_name)
+
+
+def __getattr__(name: str):
+    if name == "main":
+        from .app import main
+
+        return main
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

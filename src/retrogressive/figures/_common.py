@@ -235,11 +235,21 @@ def _intact(path: Path) -> bool:
 
 
 def warn_damaged(path: Path) -> None:
-    """Say on stderr that a cached file is damaged (its data do not match its checksum) and is recomputed."""
+    """Say on stderr that a cached file fails its checksum (damaged, or from an older version) and is recomputed."""
     import sys
 
-    print(f"warning: cached file {path} is damaged or was not written by retrogressive "
-          f"(its data do not match the stored checksum); recomputing it", file=sys.stderr)
+    from ..io.netcdf import CHECKSUM_ATTRIBUTE
+
+    try:
+        import netCDF4
+
+        with netCDF4.Dataset(path, "r") as nc:
+            has_sum = CHECKSUM_ATTRIBUTE in nc.ncattrs()
+    except Exception:
+        has_sum = True
+    why = ("its data do not match the stored checksum: damaged outside retrogressive" if has_sum
+           else "it carries no checksum: written by an older retrogressive or another program")
+    print(f"warning: cached file {path} is not reused ({why}); recomputing it", file=sys.stderr)
 
 
 def same_parameters(stored: dict, expected: dict) -> bool:
