@@ -24,7 +24,7 @@ from click.testing import CliRunner
 
 from retrogressive.cli.app import main as cli
 from retrogressive.errors import ArgumentTypeError, ConfigError, DomainError, OutputError, ResourceError
-from retrogressive.friction import CoulombFriction, HystereticFriction, NoFriction, glass_ballotini_2019
+from retrogressive.friction import CoulombFriction, NoFriction, glass_ballotini_2019
 from retrogressive.io import (
     MAX_CONFIG_BYTES, OutputLock, atomic_path, checksum_matches, check_output_file, open_simulation,
     remove_stale_temporaries, write_netcdf,
