@@ -595,3 +595,9 @@ def test_an_environment_error_in_any_command_is_one_line():
     assert result.exit_code == 2
     assert result.output.strip() == ("error: no space left on device writing /data/fig07.png; "
                                      "free some space or write elsewhere")
+
+
+def test_second_reproduce_into_the_same_folder_fails_fast(tmp_path):
+    with OutputLock(tmp_path, inside=True):
+        one_error_line(invoke("reproduce", "--quick", "--out", str(tmp_path)), "being written by another")
+    assert sorted(p.name for p in tmp_path.iterdir()) == []
