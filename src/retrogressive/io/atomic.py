@@ -133,7 +133,7 @@ def deferred_interrupts() -> Iterator[list[int]]:
 
 @contextlib.contextmanager
 def interrupt_once() -> Iterator[None]:
-    """The first Ctrl-C (SIGINT) raises :class:`KeyboardInterrupt`; later ones are ignored until the block ends.
+    """The first Ctrl-C (SIGINT) raises :class:`KeyboardInterrupt`; later ones are ignored, also after the block.
 
     A command that saves a partial result on interrupt runs under this, so that repeated Ctrl-C
     cannot interrupt the save.  Outside the main thread this does nothing.
@@ -152,4 +152,5 @@ def interrupt_once() -> Iterator[None]:
     try:
         yield
     finally:
-        signal.signal(signal.SIGINT, previous)
+        if not stopping:  # after a Ctrl-C the process is on its way out: later ones stay ignored
+            signal.signal(signal.SIGINT, previous)
