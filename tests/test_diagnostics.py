@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 from retrogressive.analysis.diagnostics import downstream_state, measure_wave_speed
-from retrogressive.analysis.outcome import OUTCOMES, predict_outcome
+from retrogressive.analysis.outcome import OUTCOMES
+from retrogressive.exact.prediction import predict_outcome
 from retrogressive.cases import FailureCase, run_case
 from retrogressive.exact import h0_max, h0_min, solve_wave
 from retrogressive.friction import glass_ballotini_2019

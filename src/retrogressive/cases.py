@@ -14,7 +14,8 @@ import xarray as xr
 
 from . import __version__
 from .analysis.diagnostics import DownstreamState, WaveSpeedFit, downstream_state, measure_wave_speed
-from .analysis.outcome import ExactPrediction, classify_run, predict_outcome
+from .analysis.outcome import classify_run
+from .exact.prediction import ExactPrediction, predict_outcome
 from .analysis.velocity_profile import DEFAULT_LAMBDA
 from .errors import ArgumentTypeError, ConfigError
 from .ranges import DRY_FRACTION_OF_H0, MAX_LENGTH, MAX_THICKNESS, require_range

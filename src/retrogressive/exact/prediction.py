@@ -1,0 +1,63 @@
+"""The outcome that the exact theory of §5 predicts for a (ζ, h0) point, in the vocabulary of
+:mod:`retrogressive.analysis.outcome`, with the exact wave beside it."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from ..errors import RetrogressiveError
+from . import bounds
+from .travelling_wave import solve_wave
+
+
+@dataclass(frozen=True)
+class ExactPrediction:
+    """The exact theory's view of a (ζ, h0) point (SI); NaN where a quantity does not exist."""
+
+    outcome: str | None
+    reason: str
+    wave_speed: float
+    h0_min: float
+    h_start: float
+    h_inf: float
+    u_inf: float
+
+
+def predict_outcome(law, zeta: float, h0: float, *, free_edge: bool = True) -> ExactPrediction:
+    """The outcome that the bounds (5.18)–(5.19) predict, with the exact wave (5.14)–(5.17) when one exists.
+
+    ``free_edge``: whether the layer has a released end or a ruler cut that starts an avalanche
+    (then a layer below h0_min fails downslope; a closed full layer with no perturbation stays static).
+    """
+    nan = math.nan
+    if not hasattr(law, "h_start"):
+        return ExactPrediction(None, f"no exact travelling wave for the {getattr(law, 'name', type(law).__name__)} law",
+                               nan, nan, nan, nan, nan)
+    if zeta >= law.zeta4:
+        return ExactPrediction("spontaneous", f"zeta >= zeta4 = {math.degrees(law.zeta4):.4g} deg: no layer is static",
+                               nan, nan, 0.0, nan, nan)
+    if zeta <= law.zeta1:
+        return ExactPrediction("static", f"zeta <= zeta1 = {math.degrees(law.zeta1):.4g} deg: every flow stops",
+                               nan, nan, math.inf, nan, nan)
+    try:
+        lo = float(bounds.h0_min(law, zeta))
+        hi = float(bounds.h0_max(law, zeta))
+    except RetrogressiveError as exc:
+        return ExactPrediction(None, str(exc), nan, nan, nan, nan, nan)
+    if h0 >= hi:
+        return ExactPrediction("spontaneous", f"h0 >= h_start = {1e3 * hi:.4g} mm (5.18)", nan, lo, hi, nan, nan)
+    if not free_edge:
+        return ExactPrediction("static", "nothing perturbs the layer, and below h_start it stays at rest (3.8)",
+                               nan, lo, hi, nan, nan)
+    if not h0 >= lo:
+        outcome = "downslope" if free_edge else "static"
+        return ExactPrediction(outcome, f"h0 < h0_min = {1e3 * lo:.4g} mm (5.19): no retrogressive wave",
+                               nan, lo, hi, nan, nan)
+    try:
+        sol = solve_wave(law, zeta, h0)
+    except RetrogressiveError as exc:
+        return ExactPrediction(None, str(exc), nan, lo, hi, nan, nan)
+    return ExactPrediction("retrogressive", f"h0_min <= h0 < h_start: exact |u_w| = {100 * sol.wave_speed:.4g} cm/s",
+                           sol.wave_speed, lo, hi, sol.h_inf if sol.has_far_field else nan,
+                           sol.u_inf if sol.has_far_field else nan)
