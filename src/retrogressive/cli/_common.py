@@ -14,6 +14,7 @@ this package.
 
 from __future__ import annotations
 
+import errno
 import functools
 import json
 import math
@@ -24,10 +25,12 @@ import click
 
 from ..errors import DomainError, RetrogressiveError
 from ..friction import HystereticFriction, MATERIALS, material as material_law
-from ..units import parse_length
+from ..units import parse_length, slope_angle_from_degrees
 
 DEFAULT_MATERIAL = "glass_ballotini_2019"
 EXIT_USAGE = 2
+EXIT_INTERRUPTED = 130
+"""128 + SIGINT, the shell's status of a command stopped by Ctrl-C."""
 
 
 class LengthType(click.ParamType):
@@ -51,22 +54,42 @@ class LengthType(click.ParamType):
         return metres
 
 
+class DomainLengthType(click.ParamType):
+    """A positive domain length (chute length, layer end, width, position, radius) WITH its unit: ``100mm``, ``0.1m``.
+
+    A bare number is refused: 0.15 is as likely meant in metres as in millimetres.  Returns metres.
+    """
+
+    name = "LENGTH+UNIT"
+
+    def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> float:
+        if isinstance(value, float):
+            return value
+        label = "--" + param.name.replace("_", "-") if param is not None and param.name else "length"
+        try:
+            metres = parse_length(str(value), default_unit=None, name=label)
+        except DomainError as exc:
+            self.fail(str(exc), param, ctx)
+        if not metres > 0:
+            self.fail(f"{label} {value!r} must be a length > 0", param, ctx)
+        return metres
+
+
 class AngleType(click.ParamType):
-    """A slope angle in degrees, strictly between 0 and 90.  Returns radians."""
+    """A slope angle in degrees, strictly between 0 and 90 (the one rule of :mod:`retrogressive.units`).  Returns radians."""
 
     name = "DEGREES"
 
     def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> float:
+        label = "--" + param.name.replace("_", "-") if param is not None and param.name else "angle"
         try:
-            degrees = float(value)
-        except (TypeError, ValueError):
-            self.fail(f"{value!r} is not an angle in degrees (e.g. 27.5)", param, ctx)
-        if not (math.isfinite(degrees) and 0.0 < degrees < 90.0):
-            self.fail(f"angle {value!r} deg must lie in (0, 90) deg", param, ctx)
-        return math.radians(degrees)
+            return slope_angle_from_degrees(value, name=label)
+        except DomainError as exc:
+            self.fail(str(exc), param, ctx)
 
 
 LENGTH = LengthType()
+DOMAIN_LENGTH = DomainLengthType()
 ANGLE = AngleType()
 
 json_option = click.option(
@@ -175,14 +198,20 @@ class RetrogressiveGroup(click.Group):
             fail(exc.format_message())
         except RetrogressiveError as exc:
             fail(str(exc))
+        except OSError as exc:  # the environment, not the code: a full disk, a vanished folder, permissions
+            if exc.errno in (errno.ENOSPC, errno.EDQUOT):
+                fail(f"no space left on device writing {exc.filename or 'a file'}; free some space or write elsewhere")
+            if exc.filename is None:
+                raise
+            fail(f"cannot use {str(exc.filename)!r}: {exc.strerror or exc}")
         except click.Abort as exc:
-            if isinstance(exc.__cause__, KeyboardInterrupt):  # click turns Ctrl-C into Abort
+            if isinstance(exc.__cause__ or exc.__context__, KeyboardInterrupt):
                 click.echo("interrupted", err=True)
-                sys.exit(130)
+                sys.exit(EXIT_INTERRUPTED)
             fail("aborted")
         except KeyboardInterrupt:
             click.echo("interrupted", err=True)
-            sys.exit(130)
+            sys.exit(EXIT_INTERRUPTED)
         sys.exit(rv if isinstance(rv, int) else 0)
 
 
