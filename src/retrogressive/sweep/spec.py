@@ -87,7 +87,7 @@ class SweepSpec:
 
     def canonical(self) -> dict[str, Any]:
         """A JSON-ready description of everything that decides the results (floats as exact reprs)."""
-        template = canonical(replace(self.case, zeta=0.0, h0=0.0))
+        template = canonical(self.case)  # the template's own zeta and h0 are replaced at every point
         template["fields"].pop("zeta")
         template["fields"].pop("h0")
         return {
