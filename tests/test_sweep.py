@@ -89,7 +89,8 @@ def test_bad_ranges_are_refused_with_the_value(option, text, words):
     (["--workers", "-1"], "must be >= 0"),
     (["--workers", "2", "--scheduler", "tcp://127.0.0.1:1"], "not both"),
     (["--cells", "2"], "cells"),
-    (["--out", "/nonexistent-dir/sweep.nc"], "does not exist"),
+    (["--out", "/"], "is a directory"),
+    (["--out", "/proc/sweep.nc"], "cannot write"),
 ])
 def test_cli_bad_input_exits_2_with_one_line(tmp_path, args, words):
     from click.testing import CliRunner
@@ -102,6 +103,18 @@ def test_cli_bad_input_exits_2_with_one_line(tmp_path, args, words):
     lines = res.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("error: ") and words in lines[0], res.stderr
     assert not (tmp_path / "s.nc").exists() and not (tmp_path / "s.points").exists()
+
+
+def test_cli_leaves_a_foreign_out_file_alone(tmp_path):
+    from click.testing import CliRunner
+
+    from retrogressive.cli import main
+
+    foreign = tmp_path / "sweep.nc"
+    foreign.write_text("someone else's data")
+    res = CliRunner().invoke(main, ["sweep", "--angles", "27", "--h0", "1mm", "--out", str(foreign)])
+    assert res.exit_code == 2 and "not written by retrogressive" in res.stderr and "--force" in res.stderr
+    assert foreign.read_text() == "someone else's data" and not (tmp_path / "sweep.points").exists()
 
 
 @pytest.mark.parametrize("args", [["--angles", "30:24:5"], ["--h0", "0.4:1.6:13"]])

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 from dataclasses import replace
 from pathlib import Path
 
@@ -37,8 +36,9 @@ DEFAULT_H0 = "0.4mm:1.6mm:13"
                    ".points, e.g. sweep.points].")
 @click.option("--figures", "figures_dir", type=click.Path(file_okay=False, path_type=Path), default=None,
               help="Also draw the two sweep figures (figs 11 and 13a by simulation) into this folder.")
+@click.option("--force", is_flag=True, help="Replace --out even if another program wrote it.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON summary (SI units) and no progress bar.")
-def sweep_command(config, angles, h0, cells, t_end, workers, scheduler, out, store, figures_dir, as_json):
+def sweep_command(config, angles, h0, cells, t_end, workers, scheduler, out, store, figures_dir, force, as_json):
     """Simulate every (angle, h0) point of a grid and compare the phase diagram with the exact one.
 
     Each point is one run of the simulate case (CONFIG: an optional TOML file of simulate's sections
@@ -47,7 +47,7 @@ def sweep_command(config, angles, h0, cells, t_end, workers, scheduler, out, sto
     when the same command is run again; a store of other settings is refused.
     """
     from ..cases import FailureCase
-    from ..io import write_netcdf
+    from ..io import OutputLock, check_output_dir, check_output_file, write_netcdf
     from ..sweep import SweepSpec, assemble_store, default_store_path, run_sweep
     from ..sweep.compare import agreement
     from ..sweep.spec import load_sweep_config, parse_angle_range, parse_thickness_range
@@ -71,20 +71,24 @@ def sweep_command(config, angles, h0, cells, t_end, workers, scheduler, out, sto
     case = replace(case, **changes)
     case.problem  # validate the case before any work
     spec = SweepSpec(angles=axes["angles"], h0s=axes["h0s"], case=case)
-    _check_writable(out)
+    out = check_output_file(out, force=force)  # every target checked before any work
     store_path = store if store is not None else default_store_path(out)
+    if figures_dir is not None:
+        check_output_dir(figures_dir, what="--figures")
 
-    try:
-        run = run_sweep(spec, store_path, workers=workers, scheduler=scheduler, progress=None if not as_json else False)
-    except KeyboardInterrupt:
-        from ..sweep import PointStore
+    with OutputLock(out):  # one sweep at a time per output (and so per store)
+        try:
+            run = run_sweep(spec, store_path, workers=workers, scheduler=scheduler,
+                            progress=None if not as_json else False)
+        except KeyboardInterrupt:
+            from ..sweep import PointStore
 
-        done = spec.size - len(PointStore(store_path, spec).missing())
-        click.echo(f"interrupted: {done} of {spec.size} points are stored in {store_path}; run the same command "
-                   f"again to resume", err=True)
-        raise
-    ds = assemble_store(run.store)
-    write_netcdf(ds, out)
+            done = spec.size - len(PointStore(store_path, spec).missing())
+            click.echo(f"interrupted: {done} of {spec.size} points are stored in {store_path}; run the same "
+                       f"command again to resume", err=True)
+            raise
+        ds = assemble_store(run.store)
+        write_netcdf(ds, out)
     summary = {
         "output": str(out), "store": str(store_path), "points": spec.size, "computed": run.computed,
         "reused": run.reused, "engine": run.engine, "wall_time": run.wall_time, "digest": spec.digest(),
@@ -95,16 +99,6 @@ def sweep_command(config, angles, h0, cells, t_end, workers, scheduler, out, sto
 
         summary["figures"] = [str(p) for p in make_all(out, figures_dir)]
     emit(summary, as_json, _rows(summary), "retrogressive sweep")
-
-
-def _check_writable(out: Path) -> None:
-    parent = out.parent if str(out.parent) else Path(".")
-    if out.exists() and out.is_dir():
-        raise ConfigError(f"--out {str(out)!r} is a folder; give a file name such as sweep.nc")
-    if not parent.is_dir():
-        raise ConfigError(f"--out {str(out)!r}: the folder {str(parent)!r} does not exist")
-    if not os.access(parent, os.W_OK):
-        raise ConfigError(f"--out {str(out)!r}: the folder {str(parent)!r} is not writable")
 
 
 def _rows(s):

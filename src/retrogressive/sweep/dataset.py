@@ -132,8 +132,13 @@ def outcome_names(codes) -> np.ndarray:
     return names[np.where((codes >= 0) & (codes < len(OUTCOMES)), codes, len(OUTCOMES))]
 
 
-def compare_datasets(a: xr.Dataset, b: xr.Dataset, *, ignore: tuple[str, ...] = ("wall_time",)) -> list[str]:
-    """Names of the variables (and attributes) where two sweeps differ bit for bit, ``ignore`` aside."""
+def compare_datasets(a: xr.Dataset, b: xr.Dataset, *, ignore: tuple[str, ...] = ("wall_time",),
+                     ignore_attrs: tuple[str, ...] = ("retrogressive_sha256",)) -> list[str]:
+    """Names of the variables (and attributes) where two sweeps differ bit for bit, ``ignore`` aside.
+
+    The file checksum (``retrogressive_sha256``, written by :func:`~retrogressive.io.write_netcdf`)
+    covers ``wall_time`` too, so it is ignored with it.
+    """
     diffs = []
     for name in sorted(set(a.data_vars) | set(b.data_vars)):
         if name in ignore:
@@ -149,6 +154,8 @@ def compare_datasets(a: xr.Dataset, b: xr.Dataset, *, ignore: tuple[str, ...] = 
         if not same:
             diffs.append(name)
     for key in sorted(set(a.attrs) | set(b.attrs)):
+        if key in ignore_attrs:
+            continue
         if str(a.attrs.get(key)) != str(b.attrs.get(key)):
             diffs.append(f"attrs.{key}")
     return diffs
