@@ -108,7 +108,8 @@ def _rows(s):
         f"{worst['relative_error']:+.2%} at {worst['angle_deg']:.4g} deg, {fmt_mm(worst['h0'], 3)} "
         f"({fmt_cm_s(worst['wave_speed'])} vs exact {fmt_cm_s(worst['exact_wave_speed'])})")
     away = a["match_fraction_away_from_boundaries"]
-    source = "provisional classifier" if a["outcome_source"] == "provisional" else a["outcome_source"]
+    source = {"provisional": "provisional classifier of the sweep",
+              "summary": "runs' own classification (analysis.outcome)"}.get(a["outcome_source"], a["outcome_source"])
     rows = [
         ("points", f"{s['points']} ({s['computed']} run now, {s['reused']} from the store)"),
         ("cells, dx", f"{s['cells']}, {fmt_mm(s['dx'], 3)}"),
