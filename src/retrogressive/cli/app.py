@@ -10,6 +10,10 @@ from .bounds import bounds_command
 from .reproduce import reproduce_command
 from .simulate import simulate_command
 from .wave import wave
+from .spacetime import spacetime_command
+from .profiles import profiles_command
+from .calibrate_lambda import lambda_command
+from .synthesize import synthesize_command
 
 
 @click.group(cls=RetrogressiveGroup, no_args_is_help=True, context_settings={"help_option_names": ["-h", "--help"]})
@@ -26,4 +30,6 @@ def main() -> None:
 
 
 for _command in (wave, bounds_command, simulate_command, reproduce_command):
+    main.add_command(_command)
+for _command in (spacetime_command, profiles_command, lambda_command, synthesize_command):  # experiment analysis (issue 15)
     main.add_command(_command)

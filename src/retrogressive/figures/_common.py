@@ -343,3 +343,15 @@ def main(make: Callable[..., list[Path]], name: str, argv: Sequence[str] | None 
         parser.exit(2, f"error: {exc}\n")
     for p in paths:
         print(p)
+
+
+def save_one(fig: Figure, path: str | os.PathLike, *, dpi: int = 200) -> Path:
+    """Write ``fig`` to ``path`` atomically, in the format of its suffix (png, pdf or svg)."""
+    path = Path(path)
+    fmt = path.suffix.lower().lstrip(".")
+    if fmt not in ("png", "pdf", "svg"):
+        raise ConfigError(f"figure {str(path)!r} must end in .png, .pdf or .svg")
+    logging.getLogger("fontTools").setLevel(logging.ERROR)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format=fmt, dpi=dpi, metadata=_metadata(fmt))
+    return path

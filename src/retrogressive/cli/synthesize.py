@@ -1,0 +1,116 @@
+"""``retrogressive synthesize``: known-answer overhead movie and profilometer scans from a simulation."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import click
+
+from ..friction import HystereticFriction
+from ._common import ANGLE, LENGTH, display_degrees, emit, fmt_cm_s, fmt_mm, json_option, law_options, law_summary
+from ._experiment import positive
+
+
+@click.command("synthesize")
+@click.option("--angle", type=ANGLE, default="27.5", show_default=True, help="Slope angle in degrees.")
+@click.option("--h0", type=LENGTH, default="0.95mm", show_default=True, help="Static layer (bare number = mm).")
+@click.option("--length", type=LENGTH, default="100mm", show_default=True, help="Chute length (bare number = mm).")
+@click.option("--layer-end", type=LENGTH, default="60mm", show_default=True, help="End of the static layer.")
+@click.option("--cells", type=int, default=2000, show_default=True, help="Grid cells of the simulation.")
+@click.option("--t-end", type=float, default=0.6, show_default=True, help="Simulated time (s).")
+@click.option("--lambda", "lam", type=float, default=2.45, show_default=True, help="λ of the velocity profile (4.1).")
+@law_options
+@click.option("--movie", type=click.Path(path_type=Path), default=None,
+              help="Overhead movie: a folder of PNGs (no suffix), .mkv/.avi (lossless FFV1) or .mp4 (H.264).")
+@click.option("--fps", type=float, default=200.0, show_default=True, help="Frames per second.")
+@click.option("--scale", type=float, default=None, metavar="PX_PER_MM",
+              help="Pixels per mm [default: the chute fills the frame width].")
+@click.option("--frame-size", default="1400x1024", show_default=True, metavar="WxH", help="Frame size in pixels.")
+@click.option("--camera-noise", type=float, default=0.0, show_default=True, help="Camera noise (grey levels of 255).")
+@click.option("--exposure", type=float, default=0.0, show_default=True, help="Exposure for motion blur (s, <= 1/fps).")
+@click.option("--scans", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              help="Profilometer scans: .nc or .csv.")
+@click.option("--scan-interval", type=float, default=1e-3, show_default=True, help="Seconds between scans.")
+@click.option("--scan-noise", type=LENGTH, default="0.13mm", show_default=True, help="Thickness noise (bare = mm).")
+@click.option("--save-simulation", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              help="Also keep the simulation (netCDF).")
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the texture and noise.")
+@json_option
+def synthesize_command(angle: float, h0: float, length: float, layer_end: float, cells: int, t_end: float, lam: float,
+                       law: HystereticFriction, material: str, movie: Path | None, fps: float, scale: float | None,
+                       frame_size: str, camera_noise: float, exposure: float, scans: Path | None, scan_interval: float,
+                       scan_noise: float, save_simulation: Path | None, seed: int, as_json: bool) -> None:
+    """Simulate a retrogressive failure and film and scan it: test data with a known answer.
+
+    The movie's grains are fixed in static regions and carried at the reconstructed surface velocity
+    (4.1)-(4.2) once the front has passed; the scans are h(x, t) plus Gaussian noise.  The answers the
+    analysis tools must recover (the simulation's own front speed and surface speed) are printed.
+    """
+    from ..cases import FailureCase, run_case
+    from ..errors import ConfigError
+    from ..experiment.synthesize import CameraModel, Profilometer, known_answers, profilometer_scans, render_frames, \
+        write_movie
+
+    if movie is None and scans is None:
+        raise click.UsageError("give --movie PATH and/or --scans PATH")
+    positive("--fps", fps, "frames per second")
+    positive("--t-end", t_end, "seconds")
+    positive("--scan-interval", scan_interval, "seconds")
+    if scale is not None:
+        positive("--scale", scale, "pixels per mm")
+    try:
+        width, height = (int(v) for v in frame_size.lower().split("x"))
+    except ValueError:
+        raise click.BadParameter(f"{frame_size!r} must be WIDTHxHEIGHT in pixels, e.g. 1400x1024",
+                                 param_hint="--frame-size") from None
+    if movie is not None and movie.suffix.lower() not in ("", ".mkv", ".avi", ".mp4"):
+        raise ConfigError(f"--movie {str(movie)!r} must be a folder (no suffix), .mkv, .avi or .mp4")
+    if scans is not None and scans.suffix.lower() not in (".nc", ".csv"):
+        raise ConfigError(f"--scans {str(scans)!r} must end in .nc or .csv")
+    camera = CameraModel(width=width, height=height, scale=(scale * 1e3 if scale else width / length), fps=fps,
+                         exposure=exposure, noise=camera_noise, seed=seed) if movie is not None else None
+    interval = min([1.0 / fps] * (movie is not None) + [scan_interval] * (scans is not None))
+    case = FailureCase(zeta=angle, h0=h0, friction=law, length=length, layer_end=layer_end, cells=cells, t_end=t_end,
+                       output_interval=interval, velocity_lambda=lam)
+    run = run_case(case)
+    ds = run.dataset
+    answers = known_answers(ds)
+    data: dict = {"angle_deg": display_degrees(angle), **answers, **law_summary(law, material), "lambda": lam}
+    if save_simulation is not None:
+        from ..io.netcdf import write_netcdf
+
+        write_netcdf(ds, save_simulation)
+        data["simulation"] = str(save_simulation)
+    if movie is not None:
+        count = write_movie(render_frames(ds, camera, lam=lam), movie, camera)
+        data.update(movie=str(movie), frames=count, fps=fps, scale_px_per_m=camera.scale,
+                    frame_width=width, frame_height=height, camera_noise=camera_noise, exposure=exposure)
+    if scans is not None:
+        t0, t1 = answers["front_speed_window"]
+        prof = Profilometer(interval=scan_interval, noise=scan_noise, seed=seed,
+                            t_start=t0 if math.isfinite(t0) else 0.0, t_stop=t1 if math.isfinite(t1) else None)
+        sds = profilometer_scans(ds, prof, x_end=layer_end)
+        sds.attrs.update({k: v for k, v in answers.items() if isinstance(v, float)})
+        if scans.suffix.lower() == ".nc":
+            from ..io.netcdf import write_netcdf
+
+            write_netcdf(sds, scans)
+        else:
+            from ..experiment.scans import write_scans_csv
+
+            write_scans_csv(sds, scans)
+        data.update(scans=str(scans), scan_count=int(sds.sizes["time"]), scan_noise=scan_noise,
+                    scan_interval=scan_interval)
+    rows = [
+        ("case", f"zeta = {math.degrees(angle):g} deg, h0 = {fmt_mm(h0)}, {cells} cells, {t_end:g} s"),
+        ("front speed |u_w|", f"{fmt_cm_s(answers['front_speed'])}  (simulation's front track, "
+                              f"t = {answers['front_speed_window'][0]:.3f}-{answers['front_speed_window'][1]:.3f} s)"),
+        ("surface speed u_s", f"{fmt_cm_s(answers['surface_speed'])}  (downstream, lambda = {lam:g})"),
+        ("far field h_inf", fmt_mm(answers["h_inf"])),
+    ]
+    if movie is not None:
+        rows.append(("movie", f"{movie} ({data['frames']} frames, {width} x {height} px, {camera.scale * 1e-3:.4g} px/mm)"))
+    if scans is not None:
+        rows.append(("scans", f"{scans} ({data['scan_count']} scans, noise {fmt_mm(scan_noise)})"))
+    emit(data, as_json, rows, "Synthetic experiment (known answers from the simulation)")

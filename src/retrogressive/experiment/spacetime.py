@@ -1,0 +1,417 @@
+r"""Space–time plots of overhead video (fig. 4): the failure-front speed |u_w| and the surface speed u_s.
+
+The space–time image S[n, j] stacks, for each frame n (time t_n = n/fps), the pixels j along the chute
+(x_j = (j + ½)/scale downslope).  Static grains draw horizontal lines in the (t, x) plane (S constant
+in n); grains carried by the flow draw diagonal streaks of slope dx/dt = u_s (4.2).
+
+**Front.**  The motion map M[n, j] = |S[n + k] − S[n]| (lag k = ``motion_lag`` frames), smoothed over
+``smooth_px`` pixels and 3 frames, separates static texture (camera noise only) from moving texture;
+the static level is the median of the lower class of Otsu's split of log M (scikit-image), and a
+pixel moves where M exceeds that level by five robust standard deviations (at most Otsu's threshold,
+at least one grey level).  The front at frame n is the first moving pixel, from the upslope end, that
+begins a run of ``min_run_px`` pixels of which at least 75 % move.  A RANSAC line
+fit (scikit-image) drops the transient and the stop at the top of the layer; a least-squares line
+through the inliers gives |u_w| = −slope, and its standard error from the residuals, inflated for
+their lag-1 autocorrelation (n_eff = n (1 − ρ)/(1 + ρ)).
+
+**Streaks.**  Downstream of the fitted front, each row n is compared with row n + k_s in windows of
+``window_px`` pixels: the shift maximising the normalised cross-correlation (3-point Gaussian
+sub-pixel peak) is the streak displacement, so the local surface speed is shift·fps/(k_s·scale).
+k_s is chosen so that the displacement is about ``target_shift_px``.  The streak family of the
+uniform flow is the mode of these speeds: a histogram peak refined by the mean within ±2 %
+(mean shift); u_s is that mean, and its standard error is the spread over the independent windows.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+import numpy as np
+
+from ..errors import DomainError
+from .frames import FrameSource, LineSelection
+
+__all__ = ["SpaceTimeImage", "FrontLine", "StreakFamily", "SpaceTimeAnalysis", "build_spacetime", "detect_front",
+           "measure_streaks", "analyse"]
+
+_BLOCK = 256
+
+
+@dataclass(frozen=True, eq=False)
+class SpaceTimeImage:
+    """S[n, j]: frame n (time n/fps), pixel j along the chute, downslope increasing."""
+
+    data: np.ndarray
+    """Grey levels, float32, shape (frames, pixels)."""
+    fps: float
+    """Frames per second (1/s)."""
+    scale: float
+    """Pixels per metre along the chute."""
+    x_offset: float = 0.0
+    """Downslope position (m) of the first pixel's left edge."""
+    first_frame: int = 0
+
+    @property
+    def frames(self) -> int:
+        return int(self.data.shape[0])
+
+    @property
+    def pixels(self) -> int:
+        return int(self.data.shape[1])
+
+    @property
+    def t(self) -> np.ndarray:
+        """Time of each frame (s), from the first frame read."""
+        return (self.first_frame + np.arange(self.frames)) / self.fps
+
+    @property
+    def x(self) -> np.ndarray:
+        """Downslope position (m) of each pixel's centre."""
+        return self.x_offset + (np.arange(self.pixels) + 0.5) / self.scale
+
+
+def build_spacetime(source: FrameSource, selection: LineSelection, *, fps: float, scale: float,
+                    start: int = 0, stop: int | None = None, reverse: bool = False,
+                    x_offset: float = 0.0) -> SpaceTimeImage:
+    """Read frames [start, stop) one at a time and stack the selected line of each.
+
+    ``scale`` is in pixels per metre; ``reverse``: pixel index increasing is *upslope*.  Memory:
+    one frame's crop plus 4 bytes per pixel per frame for the image itself.
+    """
+    check_rate_and_scale(fps, scale)
+    blocks: list[np.ndarray] = []
+    block: np.ndarray | None = None
+    filled = 0
+    for line in source.lines(selection, start=start, stop=stop):
+        if block is None or filled == block.shape[0]:
+            block = np.empty((_BLOCK, line.size), dtype=np.float32)
+            blocks.append(block)
+            filled = 0
+        block[filled] = line
+        filled += 1
+    if not blocks:
+        raise DomainError(f"no frames read from {str(source.path)!r} in the range [{start}, {stop})")
+    blocks[-1] = blocks[-1][:filled]
+    data = np.concatenate(blocks) if len(blocks) > 1 else blocks[0]
+    if reverse:
+        data = np.ascontiguousarray(data[:, ::-1])
+    return SpaceTimeImage(data=data, fps=fps, scale=scale, x_offset=x_offset, first_frame=start)
+
+
+def check_rate_and_scale(fps: float, scale: float) -> None:
+    if not (isinstance(fps, (int, float)) and math.isfinite(fps) and fps > 0):
+        raise DomainError(f"--fps {fps!r} must be a frame rate > 0 (frames per second)")
+    if not (isinstance(scale, (int, float)) and math.isfinite(scale) and scale > 0):
+        raise DomainError(f"--scale {scale * 1e-3 if math.isfinite(scale) else scale!r} px/mm must be > 0")
+
+
+# ---------------------------------------------------------------------------------------------- front
+@dataclass(frozen=True, eq=False)
+class FrontLine:
+    """The failure front x_f(t) = x0 − speed·t, fitted over [t_start, t_end] (SI)."""
+
+    speed: float
+    """|u_w| (m/s), positive upslope."""
+    speed_stderr: float
+    x0: float
+    """Position (m) of the line at t = 0."""
+    t_start: float
+    t_end: float
+    residual_rms: float
+    """RMS distance of the fitted front points from the line (m)."""
+    points: int
+    """Front points used in the fit."""
+    t_track: np.ndarray = field(repr=False)
+    """Time of each frame with a detected front (s)."""
+    x_track: np.ndarray = field(repr=False)
+    """The detected front (m)."""
+    inliers: np.ndarray = field(repr=False)
+    """Which of the track's points the fit uses."""
+    threshold: float = math.nan
+    """Otsu threshold of the motion map (grey levels)."""
+
+    def position(self, t: np.ndarray | float) -> np.ndarray:
+        return self.x0 - self.speed * np.asarray(t, dtype=float)
+
+
+def _box(a: np.ndarray, width: int, axis: int) -> np.ndarray:
+    from scipy.ndimage import uniform_filter1d
+
+    return uniform_filter1d(a, size=width, axis=axis, mode="nearest") if width > 1 else a
+
+
+def motion_map(image: SpaceTimeImage, *, lag: int = 1, smooth_px: int = 9) -> np.ndarray:
+    """M[n, j] = |S[n + lag, j] − S[n, j]| smoothed over ``smooth_px`` pixels and 3 frames (rows 0..frames−lag−1)."""
+    s = image.data
+    if s.shape[0] <= lag:
+        raise DomainError(f"{s.shape[0]} frames are too few for a motion lag of {lag} frames")
+    m = np.abs(s[lag:] - s[:-lag])
+    return _box(_box(m, smooth_px, 1), 3, 0)
+
+
+def detect_front(image: SpaceTimeImage, *, motion_lag: int = 1, smooth_px: int = 9, min_run_px: int | None = None,
+                 ransac_threshold_px: float = 3.0, seed: int = 0) -> FrontLine:
+    """Track the failure front frame by frame and fit its line (see the module docstring)."""
+    from skimage.filters import threshold_otsu
+    from skimage.measure import LineModelND, ransac
+
+    m = motion_map(image, lag=motion_lag, smooth_px=smooth_px)
+    logm = np.log(m + 0.5)
+    if float(np.ptp(logm)) == 0.0:
+        return _no_front(image)
+    otsu = math.exp(float(threshold_otsu(logm))) - 0.5
+    static = m[m <= otsu]
+    level = float(np.median(static)) if static.size else 0.0
+    spread = 1.4826 * float(np.median(np.abs(static - level))) if static.size else 0.0
+    cut = max(min(otsu, level + 5.0 * spread), level + 1.0)
+    moving = m > cut
+    run = min_run_px or max(3 * smooth_px, 10)
+    if moving.shape[1] <= run:
+        return _no_front(image)
+    # First moving pixel j, from the upslope end, followed by a run of pixels mostly (>= 75 %) moving.
+    c = np.concatenate([np.zeros((moving.shape[0], 1), dtype=np.int32), np.cumsum(moving, axis=1, dtype=np.int32)], 1)
+    full = moving[:, : c.shape[1] - run] & ((c[:, run:] - c[:, :-run]) >= 0.75 * run)
+    has = full.any(axis=1)
+    j = np.argmax(full, axis=1).astype(float)
+    n = np.flatnonzero(has)
+    if n.size < 6:
+        return _no_front(image)
+    # A moving pair of frames (n, n + lag) is placed at their mid-time; the front at the later frame's side.
+    t = (image.first_frame + n + 0.5 * motion_lag) / image.fps
+    xj = j[n]
+    pts = np.column_stack([t * image.fps, xj])  # frames and pixels: the RANSAC threshold is in pixels
+    _, inl = ransac(pts, LineModelND, min_samples=2, residual_threshold=ransac_threshold_px, max_trials=500,
+                    rng=np.random.default_rng(seed))
+    if inl is None or inl.sum() < 6:
+        return _no_front(image)
+    inl = _longest_run(inl)
+    tf, xf = t[inl], image.x[xj[inl].astype(int)]
+    slope, x0, stderr, rms = _line_fit(tf, xf)
+    return FrontLine(speed=-slope, speed_stderr=stderr, x0=x0, t_start=float(tf[0]), t_end=float(tf[-1]),
+                     residual_rms=rms, points=int(inl.sum()), t_track=t, x_track=image.x[xj.astype(int)],
+                     inliers=inl, threshold=float(cut))
+
+
+def _longest_run(mask: np.ndarray, max_gap: int = 5) -> np.ndarray:
+    """The longest stretch of True in ``mask`` allowing gaps of up to ``max_gap`` False."""
+    idx = np.flatnonzero(mask)
+    breaks = np.flatnonzero(np.diff(idx) > max_gap + 1)
+    starts = np.concatenate([[0], breaks + 1])
+    ends = np.concatenate([breaks, [idx.size - 1]])
+    k = int(np.argmax(ends - starts))
+    keep = np.zeros_like(mask)
+    sel = idx[starts[k]:ends[k] + 1]
+    keep[sel] = True
+    return keep
+
+
+def _line_fit(t: np.ndarray, x: np.ndarray) -> tuple[float, float, float, float]:
+    """Least-squares x = x0 + slope·t; standard error of the slope inflated for lag-1 correlated residuals."""
+    A = np.column_stack([t, np.ones_like(t)])
+    (slope, x0), *_ = np.linalg.lstsq(A, x, rcond=None)
+    r = x - (x0 + slope * t)
+    n = t.size
+    s2 = float(r @ r) / max(n - 2, 1)
+    sxx = float(((t - t.mean()) ** 2).sum())
+    stderr = math.sqrt(s2 / sxx) if sxx > 0 else math.nan
+    if n > 3 and float(r @ r) > 0:
+        rho = float(np.clip((r[1:] @ r[:-1]) / (r @ r), 0.0, 0.99))
+        stderr *= math.sqrt((1 + rho) / (1 - rho))
+    return float(slope), float(x0), float(stderr), float(math.sqrt(float(r @ r) / n))
+
+
+def _no_front(image: SpaceTimeImage) -> FrontLine:
+    nan = math.nan
+    empty = np.zeros(0)
+    return FrontLine(speed=nan, speed_stderr=nan, x0=nan, t_start=nan, t_end=nan, residual_rms=nan, points=0,
+                     t_track=empty, x_track=empty, inliers=np.zeros(0, dtype=bool))
+
+
+# ---------------------------------------------------------------------------------------------- streaks
+@dataclass(frozen=True, eq=False)
+class StreakFamily:
+    """The diagonal streaks of the flow behind the front: their slope is the surface speed u_s (SI)."""
+
+    speed: float
+    """u_s (m/s), positive downslope."""
+    speed_stderr: float
+    lag: int
+    """Frames between the correlated rows."""
+    samples: int
+    """Windows in the streak family (within ±2 % of the mode)."""
+    windows: int
+    """Windows measured behind the front."""
+    t_mid: np.ndarray = field(repr=False)
+    """Mid-time (s) of each window of the family."""
+    x_from: np.ndarray = field(repr=False)
+    """Downslope start (m) of each window of the family at its first frame."""
+    x_to: np.ndarray = field(repr=False)
+    speeds: np.ndarray = field(repr=False)
+    """Speed (m/s) of each window of the family."""
+    all_speeds: np.ndarray = field(repr=False)
+
+
+def _window_shifts(a_rows: np.ndarray, b_rows: np.ndarray, starts: np.ndarray, width: int, max_shift: int,
+                   ) -> tuple[np.ndarray, np.ndarray]:
+    """Sub-pixel shift s (B[j + s] ≈ A[j]) and peak NCC for windows A[starts : starts + width] of each row pair."""
+    from numpy.lib.stride_tricks import sliding_window_view
+
+    shifts = np.arange(max_shift + 1)
+    best = np.full(starts.shape, np.nan)
+    peak = np.full(starts.shape, np.nan)
+    for r in range(a_rows.shape[0]):
+        ok = np.flatnonzero(starts[r] >= 0)
+        if ok.size == 0:
+            continue
+        s0 = starts[r, ok]
+        a = a_rows[r][s0[:, None] + np.arange(width)]  # (W, width)
+        a = a - a.mean(axis=1, keepdims=True)
+        b_all = sliding_window_view(b_rows[r], width)  # (P - width + 1, width)
+        idx = s0[:, None] + shifts[None, :]  # (W, S)
+        b = b_all[idx]  # (W, S, width)
+        b = b - b.mean(axis=2, keepdims=True)
+        num = np.einsum("wk,wsk->ws", a, b)
+        den = np.sqrt(np.einsum("wk,wk->w", a, a)[:, None] * np.einsum("wsk,wsk->ws", b, b))
+        with np.errstate(invalid="ignore", divide="ignore"):
+            ncc = np.where(den > 0, num / den, np.nan)
+        k = np.nanargmax(np.where(np.isfinite(ncc), ncc, -2.0), axis=1)
+        inside = (k > 0) & (k < max_shift)
+        rows = np.arange(ok.size)
+        c0 = ncc[rows, k]
+        cm = ncc[rows, np.clip(k - 1, 0, max_shift)]
+        cp = ncc[rows, np.clip(k + 1, 0, max_shift)]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            lm, l0, lp = (np.log(np.clip(v, 1e-6, None)) for v in (cm, c0, cp))
+            delta = 0.5 * (lm - lp) / (lm - 2 * l0 + lp)
+        delta = np.where(np.isfinite(delta) & (np.abs(delta) <= 1.0), delta, 0.0)
+        shift = np.where(inside, k + delta, np.nan)
+        shift = np.where(k == 0, 0.0, shift)  # a static window: no shift
+        best[r, ok] = shift
+        peak[r, ok] = c0
+    return best, peak
+
+
+def measure_streaks(image: SpaceTimeImage, front: FrontLine, *, window_px: int = 32, margin: float = 2e-3,
+                    target_shift_px: float = 16.0, min_ncc: float = 0.5, mode_width: float = 0.02,
+                    max_pairs: int = 400) -> StreakFamily:
+    """The surface speed of the streak family downstream of the front (see the module docstring).
+
+    ``margin`` (m) keeps the windows clear of the front; at most ``max_pairs`` row pairs are used,
+    evenly spread over the front's fit window.
+    """
+    if not math.isfinite(front.speed):
+        return _no_streaks()
+    s = image.data
+    t = image.t
+    in_fit = np.flatnonzero((t >= front.t_start) & (t <= front.t_end))
+    if in_fit.size < 4:
+        return _no_streaks()
+    step = max(window_px // 2, 1)
+
+    def run(lag: int, max_shift: int, rows: np.ndarray):
+        rows = rows[rows + lag < image.frames]
+        if rows.size == 0:
+            return None
+        starts_all = np.arange(0, image.pixels - window_px - max_shift, step)
+        x_front = front.position(t[rows])
+        first = np.searchsorted(image.x, x_front + margin)
+        starts = np.where(starts_all[None, :] >= first[:, None], starts_all[None, :], -1)
+        shift, peak = _window_shifts(s[rows], s[rows + lag], starts, window_px, max_shift)
+        good = (starts >= 0) & np.isfinite(shift) & (peak >= min_ncc) & (shift > 0)
+        speed = shift * image.fps / (lag * image.scale)
+        return rows, starts, speed, good
+
+    rows = in_fit[np.linspace(0, in_fit.size - 1, min(max_pairs, in_fit.size)).astype(int)]
+    rough = run(1, window_px // 2, rows)
+    if rough is None or not rough[3].any():
+        return _no_streaks()
+    v_px = float(np.median(rough[2][rough[3]])) * image.scale / image.fps  # px per frame
+    lag = int(max(1, round(target_shift_px / max(v_px, 1e-3))))
+    lag = min(lag, max(1, in_fit.size // 4))
+    max_shift = int(math.ceil(2.0 * lag * v_px)) + 4
+    result = run(lag, max_shift, rows)
+    if result is None or not result[3].any():
+        return _no_streaks()
+    rows, starts, speed, good = result
+    v = speed[good]
+    mode = _mode(v, mode_width)
+    family = good & (np.abs(speed - mode) <= mode_width * mode)
+    vf = speed[family]
+    # Independent windows: half of them overlap in x, and rows closer than the lag share texture.
+    row_spacing = float(np.median(np.diff(rows))) if rows.size > 1 else 1.0
+    independence = min(1.0, step / window_px) * min(1.0, row_spacing / lag)
+    n_eff = max(vf.size * independence, 1.0)
+    r_idx, w_idx = np.nonzero(family)
+    # Windows centred on the middle of their path over the lag.
+    x_from = image.x_offset + (starts[r_idx, w_idx] + 0.5 * speed[r_idx, w_idx] * lag * image.scale / image.fps) / image.scale
+    return StreakFamily(speed=float(vf.mean()), speed_stderr=float(vf.std(ddof=1) / math.sqrt(n_eff)) if vf.size > 1
+                        else math.nan, lag=lag, samples=int(vf.size), windows=int(good.sum()),
+                        t_mid=t[rows[r_idx]] + 0.5 * lag / image.fps, x_from=x_from,
+                        x_to=x_from + window_px / image.scale, speeds=vf, all_speeds=v)
+
+
+def _mode(v: np.ndarray, width: float) -> float:
+    """Mode of positive speeds: the fullest histogram bin, refined by the mean within ±width (mean shift)."""
+    top = float(np.percentile(v, 99.5))
+    bins = max(int(round(1.0 / width)), 10)
+    counts, edges = np.histogram(v, bins=bins, range=(0.0, top * 1.001))
+    k = int(np.argmax(counts))
+    m = 0.5 * (edges[k] + edges[k + 1])
+    for _ in range(50):
+        sel = np.abs(v - m) <= width * m
+        if not sel.any():
+            break
+        new = float(v[sel].mean())
+        if abs(new - m) <= 1e-9 * m:
+            break
+        m = new
+    return m
+
+
+def _no_streaks() -> StreakFamily:
+    empty = np.zeros(0)
+    return StreakFamily(speed=math.nan, speed_stderr=math.nan, lag=0, samples=0, windows=0, t_mid=empty,
+                        x_from=empty, x_to=empty, speeds=empty, all_speeds=empty)
+
+
+# ---------------------------------------------------------------------------------------------- both
+@dataclass(frozen=True, eq=False)
+class SpaceTimeAnalysis:
+    image: SpaceTimeImage
+    front: FrontLine
+    streaks: StreakFamily
+
+    def summary(self) -> dict[str, float | int | list]:
+        """The JSON of ``retrogressive spacetime`` (SI)."""
+        f, s = self.front, self.streaks
+        return {
+            "front_speed": f.speed, "front_speed_stderr": f.speed_stderr,
+            "surface_speed": s.speed, "surface_speed_stderr": s.speed_stderr,
+            "frames": self.image.frames, "fps": self.image.fps,
+            "pixels": self.image.pixels, "scale_px_per_m": self.image.scale,
+            "front_fit_t_start": f.t_start, "front_fit_t_end": f.t_end, "front_fit_points": f.points,
+            "front_fit_residual_rms": f.residual_rms, "front_x0": f.x0,
+            "surface_lag_frames": s.lag, "surface_windows": s.windows, "surface_family_windows": s.samples,
+        }
+
+
+def analyse(image: SpaceTimeImage, **options) -> SpaceTimeAnalysis:
+    """Front line and streak family of a space–time image; ``options`` go to the detectors by name."""
+    front_keys = {"motion_lag", "smooth_px", "min_run_px", "ransac_threshold_px", "seed"}
+    front = detect_front(image, **{k: v for k, v in options.items() if k in front_keys})
+    streaks = measure_streaks(image, front, **{k: v for k, v in options.items() if k not in front_keys})
+    return SpaceTimeAnalysis(image=image, front=front, streaks=streaks)
+
+
+def reference_surface_speed(flow, streaks: StreakFamily, samples: int = 8) -> float:
+    """The simulation's own u_s averaged over the windows of a streak family (for closed-loop checks).
+
+    ``flow`` is a :class:`~retrogressive.experiment.synthesize.SurfaceFlow`.
+    """
+    values = []
+    for t, a, b in zip(streaks.t_mid, streaks.x_from, streaks.x_to):
+        xs = np.linspace(a, b, samples)
+        values.append(float(np.mean(flow.surface_velocity(float(t), xs))))
+    return float(np.mean(values)) if values else math.nan
+
+
