@@ -15,8 +15,9 @@ through the inliers gives |u_w| = −slope, and its standard error from the resi
 their lag-1 autocorrelation (n_eff = n (1 − ρ)/(1 + ρ)).
 
 **Streaks.**  Downstream of the fitted front, each row n is compared with row n + k_s in windows of
-``window_px`` pixels: the shift maximising the normalised cross-correlation (3-point Gaussian
-sub-pixel peak) is the streak displacement, so the local surface speed is shift·fps/(k_s·scale).
+``window_px`` pixels; the normalised cross-correlation curves of ``ensemble`` consecutive row pairs
+are averaged (ensemble correlation, as in PIV) and the shift at their peak (3-point Gaussian
+sub-pixel fit) is the streak displacement, so the local surface speed is shift·fps/(k_s·scale).
 k_s is chosen so that the displacement is about ``target_shift_px``.  The streak family of the
 uniform flow is the mode of these speeds: a histogram peak refined by the mean within ±2 %
 (mean shift); u_s is that mean, and its standard error is the spread over the independent windows.
@@ -251,103 +252,123 @@ class StreakFamily:
     all_speeds: np.ndarray = field(repr=False)
 
 
-def _window_shifts(a_rows: np.ndarray, b_rows: np.ndarray, starts: np.ndarray, width: int, max_shift: int,
-                   ) -> tuple[np.ndarray, np.ndarray]:
-    """Sub-pixel shift s (B[j + s] ≈ A[j]) and peak NCC for windows A[starts : starts + width] of each row pair."""
+def _ncc_curves(a_rows: np.ndarray, b_rows: np.ndarray, valid: np.ndarray, starts: np.ndarray, width: int,
+                max_shift: int) -> np.ndarray:
+    """NCC[r, w, s] between A_r[starts_w : starts_w + width] and B_r shifted by s = 0..max_shift (NaN where invalid)."""
     from numpy.lib.stride_tricks import sliding_window_view
 
-    shifts = np.arange(max_shift + 1)
-    best = np.full(starts.shape, np.nan)
-    peak = np.full(starts.shape, np.nan)
+    out = np.full((a_rows.shape[0], starts.size, max_shift + 1), np.nan, dtype=np.float32)
+    cols = starts[:, None] + np.arange(width)
+    idx = starts[:, None] + np.arange(max_shift + 1)[None, :]
     for r in range(a_rows.shape[0]):
-        ok = np.flatnonzero(starts[r] >= 0)
+        ok = np.flatnonzero(valid[r])
         if ok.size == 0:
             continue
-        s0 = starts[r, ok]
-        a = a_rows[r][s0[:, None] + np.arange(width)]  # (W, width)
+        a = a_rows[r][cols[ok]]
         a = a - a.mean(axis=1, keepdims=True)
-        b_all = sliding_window_view(b_rows[r], width)  # (P - width + 1, width)
-        idx = s0[:, None] + shifts[None, :]  # (W, S)
-        b = b_all[idx]  # (W, S, width)
+        b = sliding_window_view(b_rows[r], width)[idx[ok]]  # (W, S, width)
         b = b - b.mean(axis=2, keepdims=True)
         num = np.einsum("wk,wsk->ws", a, b)
         den = np.sqrt(np.einsum("wk,wk->w", a, a)[:, None] * np.einsum("wsk,wsk->ws", b, b))
         with np.errstate(invalid="ignore", divide="ignore"):
-            ncc = np.where(den > 0, num / den, np.nan)
-        k = np.nanargmax(np.where(np.isfinite(ncc), ncc, -2.0), axis=1)
-        inside = (k > 0) & (k < max_shift)
-        rows = np.arange(ok.size)
-        c0 = ncc[rows, k]
-        cm = ncc[rows, np.clip(k - 1, 0, max_shift)]
-        cp = ncc[rows, np.clip(k + 1, 0, max_shift)]
-        with np.errstate(invalid="ignore", divide="ignore"):
-            lm, l0, lp = (np.log(np.clip(v, 1e-6, None)) for v in (cm, c0, cp))
-            delta = 0.5 * (lm - lp) / (lm - 2 * l0 + lp)
-        delta = np.where(np.isfinite(delta) & (np.abs(delta) <= 1.0), delta, 0.0)
-        shift = np.where(inside, k + delta, np.nan)
-        shift = np.where(k == 0, 0.0, shift)  # a static window: no shift
-        best[r, ok] = shift
-        peak[r, ok] = c0
-    return best, peak
+            out[r, ok] = np.where(den > 0, num / den, np.nan)
+    return out
+
+
+def _peaks(ncc: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Sub-pixel argmax (3-point Gaussian fit) and peak value along the last axis; NaN shift on the edges."""
+    filled = np.where(np.isfinite(ncc), ncc, -2.0)
+    k = np.argmax(filled, axis=-1)
+    last = ncc.shape[-1] - 1
+    take = lambda j: np.take_along_axis(filled, np.clip(j, 0, last)[..., None], axis=-1)[..., 0]  # noqa: E731
+    c0, cm, cp = take(k), take(k - 1), take(k + 1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        lm, l0, lp = (np.log(np.clip(v, 1e-6, None)) for v in (cm, c0, cp))
+        delta = 0.5 * (lm - lp) / (lm - 2 * l0 + lp)
+    delta = np.where(np.isfinite(delta) & (np.abs(delta) <= 1.0), delta, 0.0)
+    shift = np.where((k > 0) & (k < last), k + delta, np.nan)
+    shift = np.where(k == 0, 0.0, shift)  # a static window
+    return shift, np.where(c0 > -2.0, c0, np.nan)
 
 
 def measure_streaks(image: SpaceTimeImage, front: FrontLine, *, window_px: int = 32, margin: float = 2e-3,
-                    target_shift_px: float = 16.0, min_ncc: float = 0.5, mode_width: float = 0.02,
-                    max_pairs: int = 400) -> StreakFamily:
+                    target_shift_px: float = 16.0, min_ncc: float = 0.3, mode_width: float = 0.02,
+                    ensemble: int = 8, max_pairs: int = 2000) -> StreakFamily:
     """The surface speed of the streak family downstream of the front (see the module docstring).
 
-    ``margin`` (m) keeps the windows clear of the front; at most ``max_pairs`` row pairs are used,
-    evenly spread over the front's fit window.
+    ``margin`` (m) keeps the windows clear of the front; the correlation curves of ``ensemble``
+    consecutive row pairs are averaged before the peak is found (ensemble correlation, as in PIV);
+    at most ``max_pairs`` row pairs are used, from the front's fit window.
     """
     if not math.isfinite(front.speed):
         return _no_streaks()
     s = image.data
     t = image.t
     in_fit = np.flatnonzero((t >= front.t_start) & (t <= front.t_end))
-    if in_fit.size < 4:
+    if in_fit.size < 2 * ensemble:
         return _no_streaks()
     step = max(window_px // 2, 1)
+    rows_all = in_fit[: max_pairs]
 
-    def run(lag: int, max_shift: int, rows: np.ndarray):
-        rows = rows[rows + lag < image.frames]
-        if rows.size == 0:
+    def run(lag: int, max_shift: int):
+        rows = rows_all[rows_all + lag < image.frames]
+        groups = rows.size // ensemble
+        if groups == 0:
             return None
-        starts_all = np.arange(0, image.pixels - window_px - max_shift, step)
-        x_front = front.position(t[rows])
-        first = np.searchsorted(image.x, x_front + margin)
-        starts = np.where(starts_all[None, :] >= first[:, None], starts_all[None, :], -1)
-        shift, peak = _window_shifts(s[rows], s[rows + lag], starts, window_px, max_shift)
-        good = (starts >= 0) & np.isfinite(shift) & (peak >= min_ncc) & (shift > 0)
+        rows = rows[: groups * ensemble]
+        starts = np.arange(0, image.pixels - window_px - max_shift, step)
+        first = np.searchsorted(image.x, front.position(t[rows]) + margin)
+        valid = starts[None, :] >= first[:, None]
+        ncc = _ncc_curves(s[rows], s[rows + lag], valid, starts, window_px, max_shift)
+        ncc = ncc.reshape(groups, ensemble, starts.size, max_shift + 1)
+        counts = valid.reshape(groups, ensemble, starts.size).sum(axis=1)
+        with np.errstate(invalid="ignore"), _quiet_nanmean():
+            mean = np.nanmean(ncc, axis=1)
+        shift, peak = _peaks(mean)
+        good = (counts == ensemble) & np.isfinite(shift) & (peak >= min_ncc) & (shift > 0)
         speed = shift * image.fps / (lag * image.scale)
-        return rows, starts, speed, good
+        t_mid = t[rows].reshape(groups, ensemble).mean(axis=1) + 0.5 * lag / image.fps
+        return starts, speed, good, t_mid
 
-    rows = in_fit[np.linspace(0, in_fit.size - 1, min(max_pairs, in_fit.size)).astype(int)]
-    rough = run(1, window_px // 2, rows)
-    if rough is None or not rough[3].any():
+    rough = run(1, window_px // 2)
+    if rough is None or not rough[2].any():
         return _no_streaks()
-    v_px = float(np.median(rough[2][rough[3]])) * image.scale / image.fps  # px per frame
+    v_px = float(np.median(rough[1][rough[2]])) * image.scale / image.fps  # px per frame
     lag = int(max(1, round(target_shift_px / max(v_px, 1e-3))))
     lag = min(lag, max(1, in_fit.size // 4))
     max_shift = int(math.ceil(2.0 * lag * v_px)) + 4
-    result = run(lag, max_shift, rows)
-    if result is None or not result[3].any():
+    result = run(lag, max_shift)
+    if result is None or not result[2].any():
         return _no_streaks()
-    rows, starts, speed, good = result
+    starts, speed, good, t_mid = result
     v = speed[good]
     mode = _mode(v, mode_width)
     family = good & (np.abs(speed - mode) <= mode_width * mode)
     vf = speed[family]
-    # Independent windows: half of them overlap in x, and rows closer than the lag share texture.
-    row_spacing = float(np.median(np.diff(rows))) if rows.size > 1 else 1.0
-    independence = min(1.0, step / window_px) * min(1.0, row_spacing / lag)
-    n_eff = max(vf.size * independence, 1.0)
-    r_idx, w_idx = np.nonzero(family)
+    # Independent estimates: half of the windows overlap in x; each ensemble spans its own frames.
+    n_eff = max(vf.size * min(1.0, step / window_px), 1.0)
+    g_idx, w_idx = np.nonzero(family)
     # Windows centred on the middle of their path over the lag.
-    x_from = image.x_offset + (starts[r_idx, w_idx] + 0.5 * speed[r_idx, w_idx] * lag * image.scale / image.fps) / image.scale
+    path = 0.5 * speed[g_idx, w_idx] * lag / image.fps
+    x_from = image.x_offset + starts[w_idx] / image.scale + path
     return StreakFamily(speed=float(vf.mean()), speed_stderr=float(vf.std(ddof=1) / math.sqrt(n_eff)) if vf.size > 1
                         else math.nan, lag=lag, samples=int(vf.size), windows=int(good.sum()),
-                        t_mid=t[rows[r_idx]] + 0.5 * lag / image.fps, x_from=x_from,
-                        x_to=x_from + window_px / image.scale, speeds=vf, all_speeds=v)
+                        t_mid=t_mid[g_idx], x_from=x_from, x_to=x_from + window_px / image.scale, speeds=vf,
+                        all_speeds=v)
+
+
+class _quiet_nanmean:
+    """Silence numpy's "mean of empty slice" warning for all-NaN columns (they stay NaN)."""
+
+    def __enter__(self):
+        import warnings
+
+        self._ctx = warnings.catch_warnings()
+        self._ctx.__enter__()
+        warnings.simplefilter("ignore", RuntimeWarning)
+
+    def __exit__(self, *exc):
+        return self._ctx.__exit__(*exc)
 
 
 def _mode(v: np.ndarray, width: float) -> float:
