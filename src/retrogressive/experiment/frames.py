@@ -1,7 +1,7 @@
 """Streaming frame readers: one line of pixels per frame, never more than one frame in memory.
 
 A source is a video file (read through the ffmpeg of :mod:`imageio_ffmpeg`, as 8-bit grey, with the
-crop done by ffmpeg so that only the wanted rows cross the pipe) or a folder of images (PNG, TIFF,
+crop done by ffmpeg, after conversion to grey, so that only the wanted rows cross the pipe) or a folder of images (PNG, TIFF,
 JPEG, BMP, PGM, read one at a time in natural name order).  :meth:`FrameSource.lines` yields, for each
 frame, the pixels along the chute: a row (the chute runs across the image, ``axis="row"``) or a
 column (``axis="column"``), averaged over ``band`` adjacent lines, inside an optional region of interest.
@@ -146,7 +146,7 @@ class VideoFrames(FrameSource):
 
         # imageio-ffmpeg warns that the cropped size differs from the source's: that is the point.
         logging.getLogger("imageio_ffmpeg").setLevel(logging.ERROR)
-        crop = None if (x0, y0, w, h) == (0, 0, self.width, self.height) else ["-vf", f"crop={w}:{h}:{x0}:{y0}"]
+        crop = None if (x0, y0, w, h) == (0, 0, self.width, self.height) else ["-vf", f"format=gray,crop={w}:{h}:{x0}:{y0}"]
         gen = self._open(crop)
         try:
             next(gen)
@@ -156,7 +156,7 @@ class VideoFrames(FrameSource):
                 if n < start:
                     continue
                 yield np.frombuffer(raw, dtype=np.uint8).reshape(h, w)
-        except RuntimeError as exc:
+        except (RuntimeError, OSError) as exc:
             raise DomainError(f"cannot decode video {str(self.path)!r}: {_first_line(exc)}") from None
         finally:
             gen.close()

@@ -10,7 +10,7 @@ at t = 0.  A surface grain starting at X moves with the reconstructed surface ve
 with ū from the simulation's snapshots, interpolated linearly in x and t, so grains stay exactly
 where they are in static regions (ū = 0 exactly there) and start moving when the front passes.
 The paths of dense Lagrangian markers (four per pixel) are integrated with Heun's method in
-sub-steps of at most a quarter of the snapshot interval; the image at time t samples the initial
+sub-steps of at most a quarter of the median snapshot interval; the image at time t samples the initial
 texture at the initial position X(x, t) of the grain now at x (the 1-D flow keeps the markers in
 order, so X(x, t) is a monotone interpolation).  Where the layer is thinner than ``h_visible`` the
 camera sees the bare, coarser bed texture instead.  Optional: Gaussian camera noise (grey levels)
@@ -155,7 +155,8 @@ class SurfaceFlow:
 
     @property
     def max_step(self) -> float:
-        return 0.25 * float(np.min(np.diff(self.t)))
+        """A quarter of the typical snapshot interval (the last one may be tiny: the run's end state)."""
+        return 0.25 * float(np.median(np.diff(self.t)))
 
 
 class _SurfaceMarkers:
