@@ -300,3 +300,12 @@ def test_closed_loop_full_resolution(zeta_deg, h0):
     sel = (prof.xi >= -5e-3) & (prof.xi <= 20e-3)
     z = (prof.h[sel] - np.interp(prof.xi[sel], clean.xi, clean.h)) / prof.h_stderr[sel]
     assert np.sqrt(np.mean(z**2)) < 1.2
+
+
+def test_renderer_copes_with_a_tiny_last_snapshot_interval(simulation):
+    """A run's end state is stored however close to the previous snapshot; the marker steps must not shrink to it."""
+    head = simulation[["h", "u"]].isel(t=slice(0, 11))
+    tail = head.isel(t=[-1]).assign_coords(t=head["t"].values[-1:] + 1e-9)
+    ds = xr.concat([head, tail], dim="t")
+    frames = list(render_frames(ds, CameraModel(height=8, fps=200.0)))
+    assert len(frames) == 5

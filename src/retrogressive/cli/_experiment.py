@@ -60,3 +60,27 @@ def parse_range(text: str, label: str, *, integer: bool = False) -> tuple[float,
     if not (math.isfinite(a) and math.isfinite(b) and b > a):
         raise click.BadParameter(f"{text!r} must satisfy A < B", param_hint=label)
     return a, b
+
+
+def check_writable(path, label: str) -> None:
+    """Refuse, before any work, an output whose folder cannot be made or written."""
+    import os
+    from pathlib import Path
+
+    from ..errors import ConfigError
+
+    parent = Path(path).resolve().parent
+    try:
+        parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ConfigError(f"{label} {str(path)!r}: cannot create its folder ({exc.strerror})") from None
+    import tempfile
+
+    try:  # the only sure test: make (and remove) a file there
+        fd, probe = tempfile.mkstemp(prefix=".retrogressive-probe.", dir=parent)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as exc:
+        raise ConfigError(f"{label} {str(path)!r}: cannot write in {str(parent)!r} ({exc.strerror})") from None
+    if Path(path).is_dir() and label != "--movie":
+        raise ConfigError(f"{label} {str(path)!r} is a folder; give a file name")

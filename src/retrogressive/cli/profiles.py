@@ -9,7 +9,7 @@ import click
 
 from ..friction import HystereticFriction
 from ._common import ANGLE, LENGTH, display_degrees, emit, fmt_cm_s, fmt_mm, json_option, law_options, law_summary
-from ._experiment import SPEED, parse_range
+from ._experiment import SPEED, check_writable, parse_range
 
 
 @click.command("profiles")
@@ -47,6 +47,8 @@ def profiles_command(scans: Path, speed: float | None, auto: bool, bin_width: fl
     if speed is not None:
         check_speed(speed)  # before reading: the sign convention is the commonest mistake
     a_mm, b_mm = parse_range(far_field, "--far-field")
+    if out is not None:
+        check_writable(out, "--out")
     data_in = read_scans(scans)
     prof = analyse_profile(data_in, speed=speed, width=bin_width, far_field=(a_mm * 1e-3, b_mm * 1e-3))
     data = prof.summary()

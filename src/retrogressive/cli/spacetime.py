@@ -7,7 +7,7 @@ from pathlib import Path
 import click
 
 from ._common import emit, fmt_cm_s, json_option
-from ._experiment import parse_range, positive
+from ._experiment import check_writable, parse_range, positive
 
 
 @click.command("spacetime")
@@ -40,6 +40,8 @@ def spacetime_command(source: Path, fps: float, scale: float, row: int | None, c
         raise click.UsageError("give --row or --column, not both")
     if band < 1:
         raise click.BadParameter(f"{band!r} must be >= 1", param_hint="--band")
+    if out is not None:
+        check_writable(out, "--out")
     start, stop = parse_range(frame_range, "--frames", integer=True) if frame_range else (0, None)
     if start < 0:
         raise click.BadParameter(f"{frame_range!r}: frames start at 0", param_hint="--frames")

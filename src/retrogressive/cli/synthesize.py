@@ -9,7 +9,7 @@ import click
 
 from ..friction import HystereticFriction
 from ._common import ANGLE, LENGTH, display_degrees, emit, fmt_cm_s, fmt_mm, json_option, law_options, law_summary
-from ._experiment import positive
+from ._experiment import check_writable, positive
 
 
 @click.command("synthesize")
@@ -68,6 +68,9 @@ def synthesize_command(angle: float, h0: float, length: float, layer_end: float,
         raise ConfigError(f"--movie {str(movie)!r} must be a folder (no suffix), .mkv, .avi or .mp4")
     if scans is not None and scans.suffix.lower() not in (".nc", ".csv"):
         raise ConfigError(f"--scans {str(scans)!r} must end in .nc or .csv")
+    for label, target in (("--movie", movie), ("--scans", scans), ("--save-simulation", save_simulation)):
+        if target is not None:
+            check_writable(target, label)
     camera = CameraModel(width=width, height=height, scale=(scale * 1e3 if scale else width / length), fps=fps,
                          exposure=exposure, noise=camera_noise, seed=seed) if movie is not None else None
     interval = min([1.0 / fps] * (movie is not None) + [scan_interval] * (scans is not None))
