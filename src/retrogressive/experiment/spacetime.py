@@ -8,9 +8,13 @@ in n); grains carried by the flow draw diagonal streaks of slope dx/dt = u_s (4.
 ``smooth_px`` pixels and 3 frames, separates static texture (camera noise only) from moving texture;
 the static level is the median of the lower class of Otsu's split of log M (scikit-image), and a
 pixel moves where M exceeds that level by five robust standard deviations (at most Otsu's threshold,
-at least one grey level).  The front at frame n is the first moving pixel, from the upslope end, that
-begins a run of ``min_run_px`` pixels of which at least 75 % move.  A RANSAC line
-fit (scikit-image) drops the transient and the stop at the top of the layer; a least-squares line
+at least one grey level).  A pixel once seen clearly moving (M above the static level by twice that margin)
+counts as failed from then on: the front only climbs, and a dip of the motion signal just behind it
+(little texture, sub-pixel displacement) must not pull it downslope.  The front at frame n is the first failed pixel, from the upslope end, that begins a run of
+``min_run_px`` pixels of which at least 75 % have failed.  A RANSAC line
+fit (scikit-image) drops the transient and the stop at the top of the layer; the inlier band is then
+widened to three robust standard deviations of the track about that line, and the longest stretch of
+inliers (gaps up to 2 % of the frames) is kept; a least-squares line
 through the inliers gives |u_w| = −slope, and its standard error from the residuals, inflated for
 their lag-1 autocorrelation (n_eff = n (1 − ρ)/(1 + ρ)).
 
@@ -165,7 +169,9 @@ def detect_front(image: SpaceTimeImage, *, motion_lag: int = 1, smooth_px: int =
     level = float(np.median(static)) if static.size else 0.0
     spread = 1.4826 * float(np.median(np.abs(static - level))) if static.size else 0.0
     cut = max(min(otsu, level + 5.0 * spread), level + 1.0)
-    moving = m > cut
+    # A pixel once seen clearly moving (twice the margin above the static level) stays failed.
+    sure = max(level + 2.0 * (cut - level), cut)
+    moving = (m > cut) | np.logical_or.accumulate(m > sure, axis=0)
     run = min_run_px or max(3 * smooth_px, 10)
     if moving.shape[1] <= run:
         return _no_front(image)
@@ -185,7 +191,12 @@ def detect_front(image: SpaceTimeImage, *, motion_lag: int = 1, smooth_px: int =
                     rng=np.random.default_rng(seed))
     if inl is None or inl.sum() < 6:
         return _no_front(image)
-    inl = _longest_run(inl)
+    # Widen the inlier band to the scatter of the track about that line (three robust standard deviations).
+    a, b = np.polyfit(pts[inl, 0], pts[inl, 1], 1)
+    resid = pts[:, 1] - (a * pts[:, 0] + b)
+    spread = 1.4826 * float(np.median(np.abs(resid[inl] - np.median(resid[inl]))))
+    inl = np.abs(resid) <= max(ransac_threshold_px, 3.0 * spread)
+    inl = _longest_run(inl, max_gap=max(5, image.frames // 50))
     tf, xf = t[inl], image.x[xj[inl].astype(int)]
     slope, x0, stderr, rms = _line_fit(tf, xf)
     return FrontLine(speed=-slope, speed_stderr=stderr, x0=x0, t_start=float(tf[0]), t_end=float(tf[-1]),
