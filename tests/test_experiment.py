@@ -284,8 +284,9 @@ def test_cli_bad_input_exits_2_with_one_line(tmp_path, small_movie, simulation, 
 # ---------------------------------------------------------------------------- slow: full resolution
 @pytest.mark.slow
 @pytest.mark.parametrize("zeta_deg, h0", [(27.5, 0.95e-3), (27.5, 0.59e-3), (26.5, 1.2e-3)])
-def test_closed_loop_full_resolution(zeta_deg, h0):
-    ds = run_case(FailureCase(zeta=math.radians(zeta_deg), h0=h0, cells=2000, output_interval=1e-3)).dataset
+def test_closed_loop_full_resolution(zeta_deg, h0, full_resolution):
+    cells = 2000 if full_resolution else 1200
+    ds = run_case(FailureCase(zeta=math.radians(zeta_deg), h0=h0, cells=cells, output_interval=1e-3)).dataset
     for noise in (0.0, 5.0):
         cam = CameraModel(height=8, noise=noise, seed=1)
         lines = np.array([f[4] for f in render_frames(ds, cam)], dtype=np.float32)
@@ -309,3 +310,18 @@ def test_renderer_copes_with_a_tiny_last_snapshot_interval(simulation):
     ds = xr.concat([head, tail], dim="t")
     frames = list(render_frames(ds, CameraModel(height=8, fps=200.0)))
     assert len(frames) == 5
+
+
+def test_benchmark_script_runs(tmp_path):
+    """benchmarks/bench_spacetime.py end to end on 30 frames of one format (its figures are not checked)."""
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    script = Path(__file__).resolve().parents[1] / "benchmarks" / "bench_spacetime.py"
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1] / "src")}
+    proc = subprocess.run([sys.executable, str(script), "--frames", "30", "--formats", "png", "--workdir",
+                           str(tmp_path)], capture_output=True, text=True, env=env, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert "\npng | " in proc.stdout and "pinned to one core" in proc.stdout
