@@ -15,7 +15,7 @@ from ._experiment import SPEED
               help="Depth-averaged speed ū, e.g. the granular front's 3.2cm/s (bare number = cm/s).")
 @json_option
 def lambda_command(surface_speed: float, mean_speed: float, as_json: bool) -> None:
-    """λ from u_s/ū = λe^λ/(e^λ − 1) (4.2); the paper's 8.5 and 3.2 cm/s give λ ≈ 2.45."""
+    """λ from u_s/ū = λe^λ/(e^λ − 1) (4.2); the paper's u_s = 8.5 and ū = 3.2 cm/s give 2.42 (it quotes 2.45)."""
     from ..analysis.velocity_profile import lambda_from_ratio
     from ..errors import DomainError
 
