@@ -247,10 +247,11 @@ def test_cli_lambda():
 
 
 def test_cli_synthesize_writes_movie_and_scans(tmp_path):
-    out = cli(["synthesize", "--cells", "400", "--t-end", "0.2", "--frame-size", "200x16", "--movie",
+    # 0.3 s: at 0.2 s the flow behind the wave is not yet uniform, so the run has no h_inf / u_s to give
+    out = cli(["synthesize", "--cells", "400", "--t-end", "0.3", "--frame-size", "200x16", "--movie",
                str(tmp_path / "m.mkv"), "--scans", str(tmp_path / "s.nc"), "--scan-interval", "0.01", "--json"])
     data = json.loads(out.stdout)
-    assert data["frames"] == 41 and data["scan_count"] > 5
+    assert data["frames"] == 61 and data["scan_count"] > 5
     assert data["front_speed"] > 0 and data["surface_speed"] > 0
     assert open_frames(tmp_path / "m.mkv").width == 200
     assert read_scans(tmp_path / "s.nc").count == data["scan_count"]
