@@ -23,6 +23,7 @@ from .resources import BYTES_PER_CELL_SOLVER, require_memory
 from .units import require_count, require_real
 from .friction import glass_ballotini_2019
 from .friction.base import FrictionLaw
+from .friction.custom import describe_law
 from .solver import (
     Boundary, FrontTracker, Grid, InflowState, Perturbation, Problem, ProgressBar, SnapshotRecorder,
     SolverOptions, initial_layer, simulate,
@@ -122,7 +123,7 @@ class FailureCase:
         }
         if self.inflow_left is not None:
             attrs.update(inflow_h_m=self.inflow_left.h, inflow_u_m_s=self.inflow_left.u)
-        for key, value in self.friction.describe().items():
+        for key, value in describe_law(self.friction).items():
             attrs[key] = value
         return attrs
 

@@ -54,7 +54,18 @@ def critical_residual(x, h0, tan_zeta, mu1, mu2, mu3, L, beta, beta_star, kappa)
 
 
 def law_parameters(law: HystereticFriction) -> tuple[float, ...]:
-    """(μ1, μ2, μ3, 𝓛, β, β*, κ): the friction constants the scalar kernels take after tan ζ."""
+    """(μ1, μ2, μ3, 𝓛, β, β*, κ): the friction constants the scalar kernels take after tan ζ.
+
+    Refused (ArgumentTypeError) for a law that overrides friction methods: these closed forms would
+    silently describe the base law instead.
+    """
+    from ..errors import ArgumentTypeError
+    from ..friction.custom import overridden_methods
+
+    if not isinstance(law, HystereticFriction) or overridden_methods(law):
+        raise ArgumentTypeError(
+            f"the closed forms (5.10) and (5.16) hold for the built-in law (3.6)-(3.8) only; friction law "
+            f"{getattr(law, 'name', '?')!r} ({type(law).__name__}) is evaluated by root finding in solve_wave")
     return (law.mu1, law.mu2, law.mu3, law.L, law.beta, law.beta_star, law.kappa)
 
 
@@ -176,6 +187,19 @@ def solve_wave(law: HystereticFriction, zeta: float, h0: float) -> WaveSolution:
     ExistenceError
         ``h0`` outside [h0_min(ζ), h0_max(ζ)) (5.18)–(5.19); the exception carries both bounds.
     """
+    from ..friction.custom import overridden_methods
+
+    if not isinstance(law, HystereticFriction) or overridden_methods(law):
+        # A law of one's own: the general critical-point solution of its own mu (root finding).
+        from .general_wave import solve_wave_any
+
+        if not (callable(getattr(law, "mu", None)) and callable(getattr(law, "mu_start", None))):
+            bounds.require_wave_law(law)
+        zeta = require_real(zeta, name="solve_wave zeta", unit="rad")
+        if not (math.isfinite(zeta) and 0 < zeta < math.pi / 2):
+            raise DomainError(f"slope angle {zeta!r} rad must lie in (0, pi/2)")
+        h0 = float(bounds.check_layer_thickness(require_real(h0, name="solve_wave h0", unit="m")))
+        return solve_wave_any(law, float(zeta), h0)
     bounds.require_wave_law(law)
     zeta = float(bounds.check_wave_angle(law, require_real(zeta, name="solve_wave zeta", unit="rad")))
     h0 = float(bounds.check_layer_thickness(require_real(h0, name="solve_wave h0", unit="m")))

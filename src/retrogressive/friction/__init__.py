@@ -4,8 +4,9 @@ from .base import FrictionLaw, static_friction
 from .hysteretic import HystereticFriction
 from .presets import MATERIALS, glass_ballotini_2019, material, pouliquen_forterre_2002
 from .simple import CoulombFriction, NoFriction
+from .custom import CallableFriction, as_friction_law, describe_law
 
 __all__ = [
-    "FrictionLaw", "HystereticFriction", "CoulombFriction", "NoFriction", "static_friction",
+    "FrictionLaw", "CallableFriction", "as_friction_law", "describe_law", "HystereticFriction", "CoulombFriction", "NoFriction", "static_friction",
     "glass_ballotini_2019", "pouliquen_forterre_2002", "material", "MATERIALS",
 ]

@@ -1,11 +1,16 @@
 """The narrow interface every basal friction law offers to the solver and the exact solutions.
 
-A friction law is a small frozen strategy object.  The solver needs three things from it:
+A friction law is a small frozen strategy object.  The solver and the exact travelling wave need
+two things from it:
 
-* ``mu(h, Fr)`` — the friction coefficient of moving material (Fr > 0);
+* ``mu(h, Fr)`` — the friction coefficient of moving material (Fr > 0), vectorised;
 * ``mu_start(h)`` — the largest friction that material at rest can supply (Fr = 0); the actual
-  static friction (3.8) is the smaller of this and the driving term, see :func:`static_friction`;
-* ``kernel_spec()`` — an integer code and a tuple of floats for the compiled kernels.
+  static friction (3.8) is the smaller of this and the driving term, see :func:`static_friction`.
+
+The package's own classes also offer ``kernel_spec()`` — an integer code and seven floats — which
+lets the compiled kernels run them; a law of any other class, or a subclass that overrides a
+friction method, is evaluated through its own ``mu`` and ``mu_start`` (numpy backend) and refused by
+the numba backends (:mod:`retrogressive.friction.custom`).  ``describe()`` is optional metadata.
 """
 
 from __future__ import annotations
@@ -25,10 +30,6 @@ class FrictionLaw(Protocol):
     def mu(self, h: ArrayLike, Fr: ArrayLike) -> np.ndarray: ...
 
     def mu_start(self, h: ArrayLike) -> np.ndarray: ...
-
-    def kernel_spec(self) -> tuple[int, tuple[float, ...]]: ...
-
-    def describe(self) -> dict[str, float | str]: ...
 
 
 # Integer codes understood by the compiled kernels (internal; users pass law objects).

@@ -228,7 +228,15 @@ class HystereticFriction:
         return KERNEL_HYSTERETIC, (self.mu1, self.mu2, self.mu3, self.L, self.beta, self.beta_star, self.kappa)
 
     def describe(self) -> dict[str, float | str]:
-        return {
+        from .custom import overridden_methods
+
+        overrides = overridden_methods(self)
+        own = {} if not overrides else {
+            "friction_class": f"{type(self).__module__}.{type(self).__qualname__}",
+            "friction_overrides": ", ".join(overrides),
+            "friction_evaluation": "the law's own methods (its parameters below are those of the base law)",
+        }
+        return own | {
             "friction_law": self.name,
             "zeta1_deg": math.degrees(self.zeta1),
             "zeta2_deg": math.degrees(self.zeta2),

@@ -20,6 +20,7 @@ from ..errors import ArgumentTypeError, ConfigError, SimulationBlowUp
 from ..resources import BYTES_PER_CELL_SOLVER, require_memory
 from ..units import require_real
 from .callbacks import check_interval
+from ..friction.custom import compiled_kernel_spec, law_label, overridden_methods
 from . import kernels_numpy
 from .problem import BOUNDARY_CODES, Problem, SolverOptions
 
@@ -36,7 +37,10 @@ class Callback(Protocol):
 
 def pack_params(problem: Problem, options: SolverOptions) -> np.ndarray:
     """The float parameter vector of the kernels (slots in :mod:`.kernels_numpy`)."""
-    code, law_params = problem.friction.kernel_spec()
+    spec = compiled_kernel_spec(problem.friction)
+    # A law the kernels do not implement is evaluated through its own methods (.custom_law); its
+    # slots are unused and zero.
+    code, law_params = spec if spec is not None else (0, (0.0,) * 7)
     release = options.release_scale * math.sqrt(problem.grid.dx)
     head = [problem.g_cos, problem.g_sin, problem.grid.dx, options.cfl, options.limiter_theta,
             options.dry_thickness, release, float(code)]
@@ -119,7 +123,21 @@ class SimulationResult:
         return self.problem.grid.cells * self.steps / self.wall_time if self.wall_time > 0 else math.inf
 
 
-def _kernels(backend: str):
+def check_backend_supports(backend: str, law) -> None:
+    """Raise ConfigError if ``backend`` cannot run ``law`` exactly (a numba backend and a law of one's own)."""
+    if backend != "numpy" and compiled_kernel_spec(law) is None:
+        raise ConfigError(
+            f"backend {backend!r} compiles only the package's own friction laws; friction law {law_label(law)} "
+            f"overrides {', '.join(overridden_methods(law))}; use backend = 'numpy', which evaluates the law's "
+            f"own mu(h, Fr) and mu_start(h)")
+
+
+def _kernels(backend: str, law=None):
+    if law is not None and compiled_kernel_spec(law) is None:
+        check_backend_supports(backend, law)
+        from .custom_law import kernels_for_law
+
+        return kernels_for_law(law)
     if backend == "numba":
         from . import kernels_numba
 
@@ -201,6 +219,7 @@ def simulate(
     sim.initial_mass = sim.mass
 
     n = problem.grid.cells
+    check_backend_supports(options.backend, problem.friction)
     params = pack_params(problem, options)
     codes = np.array([BOUNDARY_CODES[problem.left], BOUNDARY_CODES[problem.right]], dtype=np.int64)
     inflow = _inflow_vector(problem)
@@ -227,7 +246,7 @@ def simulate(
     try:
         # Compile (or load) the kernels here, after the callbacks started: Ctrl-C while compiling
         # is an interrupt at t = 0 that the recorders finish with the initial state.
-        kernels = _kernels(options.backend)
+        kernels = _kernels(options.backend, problem.friction)
         if options.backend == "numba":
             warm_up()
         elif options.backend == "numba-parallel":

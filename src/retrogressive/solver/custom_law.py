@@ -1,0 +1,59 @@
+"""The numpy kernels with the friction coefficient taken from a law's own methods.
+
+For a law the compiled kernels do not implement (see
+:func:`retrogressive.friction.custom.compiled_kernel_spec`) the solver builds, once per law, a copy
+of :mod:`.kernels_numpy` whose ``friction_coefficient`` calls ``law.mu(h, Fr)`` for moving cells
+and ``law.mu_start(h)`` for cells at rest (3.8).  Everything else — fluxes, the friction-limited
+update that makes rest well balanced, boundaries — is the twin's code, unchanged: the copy is
+made by rebinding the twin's functions to a namespace in which only ``friction_coefficient``
+differs, so it follows whatever :mod:`.kernels_numpy` implements.
+
+The release-scale regularisation of κ < 1 (``SolverOptions.release_scale``) is a property of
+the built-in law's kernel and is not applied: a law of one's own is used exactly as written.
+"""
+
+from __future__ import annotations
+
+import types
+from types import SimpleNamespace
+
+import numpy as np
+
+from ..errors import ConfigError
+from . import kernels_numpy
+
+
+def friction_from_law(law):
+    """A ``friction_coefficient(h, m, params)`` evaluating the law's own μ(h, Fr) and μ_start(h)."""
+    kn = kernels_numpy
+
+    def friction_coefficient(h, m, params):
+        eps = params[kn.EPS]
+        wet = h > eps
+        safe_h = np.where(wet, h, 1.0)
+        Fr = np.where(wet, np.abs(m) / (safe_h * np.sqrt(params[kn.G_COS] * safe_h)), 0.0)
+        h_eval = np.maximum(h, 0.0)
+        mu_start = np.asarray(law.mu_start(h_eval), dtype=float)
+        moving = m != 0.0
+        mu = mu_start.copy()
+        if np.any(moving):
+            mu[moving] = np.asarray(law.mu(h_eval[moving], Fr[moving]), dtype=float)
+        if not np.all(np.isfinite(mu)):
+            bad = int(np.flatnonzero(~np.isfinite(mu))[0])
+            raise ConfigError(f"friction law {getattr(law, 'name', type(law).__name__)!r} returned mu = {mu[bad]!r} "
+                              f"at h = {h[bad]!r} m, Fr = {Fr[bad]!r}; a friction coefficient must be finite")
+        return mu
+
+    return friction_coefficient
+
+
+def kernels_for_law(law) -> SimpleNamespace:
+    """A namespace with ``advance`` (and the other twin functions) using the law's own friction."""
+    namespace = dict(vars(kernels_numpy))
+    namespace["friction_coefficient"] = friction_from_law(law)
+    rebound = {}
+    for name, obj in vars(kernels_numpy).items():
+        if isinstance(obj, types.FunctionType) and obj.__module__ == kernels_numpy.__name__ and name != "friction_coefficient":
+            rebound[name] = types.FunctionType(obj.__code__, namespace, name, obj.__defaults__, obj.__closure__)
+    namespace.update(rebound)
+    return SimpleNamespace(**{k: v for k, v in namespace.items() if not k.startswith("__")})
