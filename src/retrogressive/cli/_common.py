@@ -99,11 +99,20 @@ json_option = click.option(
 )
 
 
+MATERIAL_HELP = (f"Friction law: a preset ({', '.join(MATERIALS)}), a FILE.toml with a [material] table "
+                 f"(see `retrogressive materials`), or FILE.py:NAME, a law of one's own defined in Python.")
+
+
+def material_option(default: str | None = DEFAULT_MATERIAL) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
+    """The shared ``--material NAME|FILE.toml|FILE.py:NAME`` option (passes the string as ``material``)."""
+    return click.option("--material", default=default, show_default=default is not None,
+                        metavar="NAME|FILE.toml|FILE.py:NAME", help=MATERIAL_HELP)
+
+
 def law_options(func: Callable[..., Any]) -> Callable[..., Any]:
     """Add ``--material``, ``--kappa`` and ``--beta-star`` and pass the resulting ``law`` and ``material``."""
 
-    @click.option("--material", default=DEFAULT_MATERIAL, show_default=True, metavar="NAME",
-                  help=f"Friction-law preset: {', '.join(MATERIALS)}.")
+    @material_option()
     @click.option("--kappa", type=float, default=None, metavar="K",
                   help="Override the interpolation exponent kappa of the intermediate regime (3.7).")
     @click.option("--beta-star", "beta_star", type=float, default=None, metavar="B",
@@ -111,24 +120,58 @@ def law_options(func: Callable[..., Any]) -> Callable[..., Any]:
     @functools.wraps(func)
     def wrapper(*args: Any, material: str, kappa: float | None, beta_star: float | None, **kwargs: Any) -> Any:
         law = build_law(material, kappa=kappa, beta_star=beta_star)
-        return func(*args, law=law, material=material, **kwargs)
+        return func(*args, law=law, material=material_label(law, material), **kwargs)
 
     return wrapper
 
 
-def build_law(material: str, *, kappa: float | None = None, beta_star: float | None = None) -> HystereticFriction:
-    """The named preset with optional overrides (each validated by the law itself)."""
-    law = material_law(material)
+def material_label(law: Any, material: str) -> str:
+    """What the output calls the material: the preset name, or the law's name and where it came from."""
+    if material in MATERIALS:
+        return material
+    return f"{getattr(law, 'name', '?')} ({material})"
+
+
+def build_law(material: str, *, kappa: float | None = None, beta_star: float | None = None) -> Any:
+    """The law named by ``--material`` (preset, material file or Python law) with optional overrides."""
+    from ..io.material import resolve_material
+
+    law = resolve_material(material)
     changes: dict[str, float] = {}
     if kappa is not None:
         changes["kappa"] = kappa
     if beta_star is not None:
         changes["beta_star"] = beta_star
+    if changes and not callable(getattr(law, "replace", None)):
+        from ..errors import ConfigError
+
+        raise ConfigError(f"--kappa and --beta-star need a law with those parameters; {material!r} has none")
     return law.replace(**changes) if changes else law
 
 
-def law_summary(law: HystereticFriction, material: str) -> dict[str, Any]:
-    return {"material": material, "kappa": law.kappa, "beta_star": law.beta_star}
+def law_text(law: Any, material: str) -> str:
+    """One line naming the material and its κ and β* where it has them."""
+    kappa, beta_star = getattr(law, "kappa", None), getattr(law, "beta_star", None)
+    extra = [f"kappa = {kappa:g}"] if isinstance(kappa, (int, float)) else []
+    extra += [f"beta* = {beta_star:g}"] if isinstance(beta_star, (int, float)) else []
+    if is_own_law(law):
+        extra.append(f"{type(law).__name__}: evaluated through its own mu(h, Fr)")
+    return f"{material} ({', '.join(extra)})" if extra else material
+
+
+def is_own_law(law: Any) -> bool:
+    """True for a law the closed forms and compiled kernels do not describe (a subclass override or a callable)."""
+    from ..friction.custom import compiled_kernel_spec
+
+    try:
+        return compiled_kernel_spec(law) is None
+    except Exception:
+        return True
+
+
+def law_summary(law: Any, material: str) -> dict[str, Any]:
+    return {"material": material, "kappa": getattr(law, "kappa", None), "beta_star": getattr(law, "beta_star", None),
+            "friction_class": type(law).__name__}
 
 
 def json_safe(value: Any) -> Any:

@@ -7,6 +7,8 @@ import click
 from .. import __version__
 from ._common import RetrogressiveGroup
 from .bounds import bounds_command
+from .fit import fit_command
+from .materials import materials_command
 from .reproduce import reproduce_command
 from .simulate import simulate_command
 from .wave import wave
@@ -27,5 +29,5 @@ def main() -> None:
 
 
 
-for _command in (wave, bounds_command, simulate_command, reproduce_command):
+for _command in (wave, bounds_command, simulate_command, reproduce_command, materials_command, fit_command):
     main.add_command(_command)

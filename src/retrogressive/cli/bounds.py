@@ -7,7 +7,7 @@ import math
 import click
 
 from ..friction import HystereticFriction
-from ._common import ANGLE, LENGTH, display_degrees, emit, fmt_cm_s, fmt_deg, fmt_mm, json_option, law_options, law_summary
+from ._common import ANGLE, LENGTH, display_degrees, emit, fmt_cm_s, fmt_deg, fmt_mm, json_option, law_options, law_summary, law_text, is_own_law
 
 
 @click.command("bounds")
@@ -24,6 +24,9 @@ def bounds_command(
 
     if (angle is None) == (h0 is None):
         raise click.UsageError("give exactly one of --angle (thickness bounds) or --h0 (angle bounds)")
+    if is_own_law(law):
+        _own_law_bounds(law, material, angle, h0, as_json)
+        return
     if angle is not None:
         lo, hi = bounds.h0_min(law, angle), bounds.h0_max(law, angle)
         steady = angle < law.zeta2
@@ -38,7 +41,7 @@ def bounds_command(
         }
         no_steady = f"n/a (no steady flow above zeta2 = {fmt_deg(law.zeta2, 2)})"
         rows = [
-            ("material", f"{material} (kappa = {law.kappa:g}, beta* = {law.beta_star:g})"),
+            ("material", law_text(law, material)),
             ("slope angle", fmt_deg(angle, 3)),
             ("h_stop (3.10)", fmt_mm(h_stop) if steady else no_steady),
             ("h_start (3.11)", fmt_mm(h_start)),
@@ -58,9 +61,30 @@ def bounds_command(
             "angle_min": zeta_lo, "angle_max": zeta_hi, **law_summary(law, material),
         }
         rows = [
-            ("material", f"{material} (kappa = {law.kappa:g}, beta* = {law.beta_star:g})"),
+            ("material", law_text(law, material)),
             ("static layer h0", fmt_mm(h0)),
             ("angle_min (5.21)", fmt_deg(zeta_lo)),
             ("angle_max (5.20)", fmt_deg(zeta_hi)),
         ]
         emit(data, as_json, rows, "Retrogressive waves exist for angle_min <= angle < angle_max")
+
+
+def _own_law_bounds(law, material: str, angle: float | None, h0: float | None, as_json: bool) -> None:
+    """Thickness bounds of a law of one's own, by root finding on its own mu (5.18)-(5.19)."""
+    from ..exact.general_wave import existence_bounds_any
+
+    if angle is None:
+        raise click.UsageError(f"angle bounds (--h0) are computed from the closed forms (5.20)-(5.21) of the built-in "
+                               f"law; for the law of one's own {material!r} give --angle")
+    lo, hi, h_star = existence_bounds_any(law, angle)
+    data = {"angle_deg": display_degrees(angle), "zeta": angle, "h0_min": lo, "h0_max": hi, "h_start": hi,
+            "h_critical_min": h_star, "waves_exist": lo < hi, **law_summary(law, material)}
+    rows = [
+        ("material", law_text(law, material)),
+        ("slope angle", fmt_deg(angle, 3)),
+        ("h_start (mu_start = tan zeta)", fmt_mm(hi)),
+        ("thinnest critical point h*", fmt_mm(h_star)),
+        ("h0_min (5.19)", fmt_mm(lo)),
+        ("h0_max (5.18)", fmt_mm(hi)),
+    ]
+    emit(data, as_json, rows, "Retrogressive waves exist for h0_min <= h0 < h0_max (root finding on the law's mu)")

@@ -10,7 +10,7 @@ import click
 
 from ..errors import ConfigError, SimulationBlowUp
 from ..units import parse_length, slope_angle_from_degrees
-from ._common import DOMAIN_LENGTH, json_safe
+from ._common import DOMAIN_LENGTH, is_own_law, json_safe, material_option
 
 
 @click.command("simulate")
@@ -27,7 +27,7 @@ from ._common import DOMAIN_LENGTH, json_safe
 @click.option("--t-end", type=float, default=None, help="Simulated time in seconds [default: 0.6].")
 @click.option("--perturbation", type=click.Choice(["none", "ruler", "tap", "bump"]), default=None,
               help="How the layer is disturbed [default: none: the layer end itself, where the grains were swept away].")
-@click.option("--material", default=None, help="Friction preset [default: glass_ballotini_2019].")
+@material_option(default=None)
 @click.option("--kappa", type=float, default=None, help="Override κ of the intermediate regime (3.7).")
 @click.option("--beta-star", type=float, default=None, help="Override β*.")
 @click.option("--backend", type=click.Choice(["numba", "numba-parallel", "numpy"]), default=None,
@@ -48,7 +48,8 @@ def simulate_command(config, angle, h0, length, layer_end, cells, t_end, perturb
     OUT.partial.nc; a second run with the same --out while one is running fails at once.
     """
     from ..cases import FailureCase, run_case
-    from ..friction import material as material_preset
+    from ..io.material import resolve_material
+    from ..solver.stepper import check_backend_supports
     from ..io import OutputLock, check_output_file, load_config, write_netcdf
     from ..io.atomic import interrupt_once
 
@@ -78,7 +79,7 @@ def simulate_command(config, angle, h0, length, layer_end, cells, t_end, perturb
         changes["perturbation"] = replace(case.perturbation, kind=perturbation)
     law = case.friction
     if material is not None:
-        law = material_preset(material)
+        law = resolve_material(material)
     if kappa is not None or beta_star is not None:
         if not hasattr(law, "replace"):
             raise ConfigError("--kappa and --beta-star need the hysteretic friction law")
@@ -86,7 +87,12 @@ def simulate_command(config, angle, h0, length, layer_end, cells, t_end, perturb
     changes["friction"] = law
     if backend is not None:
         changes["options"] = replace(case.options, backend=backend)
+    elif is_own_law(law) and case.options.backend != "numpy":
+        click.echo(f"note: friction law {getattr(law, 'name', '?')!r} is a law of one's own; the numba backends "
+                   f"compile only the built-in laws, so it runs on the numpy backend", err=True)
+        changes["options"] = replace(case.options, backend="numpy")
     case = replace(case, **changes)
+    check_backend_supports(case.options.backend, case.friction)
     case.problem  # validate the whole problem before any work
     out = check_output_file(out, force=force)  # ... and the targets
     partial = check_output_file(partial_path(out), force=force, what="--out (its .partial.nc)")

@@ -5,7 +5,7 @@ from __future__ import annotations
 import click
 
 from ..friction import HystereticFriction
-from ._common import ANGLE, LENGTH, display_degrees, emit, fmt_cm_s, fmt_deg, fmt_mm, json_option, law_options, law_summary
+from ._common import ANGLE, LENGTH, display_degrees, emit, fmt_cm_s, fmt_deg, fmt_mm, json_option, law_options, law_summary, law_text
 
 
 @click.command()
@@ -29,7 +29,7 @@ def wave(angle: float, h0: float, lam: float, law: HystereticFriction, material:
         if sol.has_far_field else "none: " + sol.note
     )
     rows = [
-        ("material", f"{material} (kappa = {law.kappa:g}, beta* = {law.beta_star:g})"),
+        ("material", law_text(law, material)),
         ("slope angle", fmt_deg(angle, 3)),
         ("static layer h0", f"{fmt_mm(h0)}  (waves exist for {fmt_mm(sol.h0_min)} <= h0 < {fmt_mm(sol.h0_max)})"),
         ("critical point", f"h_c = {fmt_mm(sol.h_c)}, Fr_c = {sol.Fr_c:.5f}, u_c = {fmt_cm_s(sol.u_c)}"),

@@ -1,0 +1,3 @@
+import click
+@click.command("fit")
+def fit_command(): pass
