@@ -233,3 +233,141 @@ def fit_beta_star(
         success=bool(fit.success), message=str(fit.message),
     )
     return fitted, report
+
+
+# ---------------------------------------------------------------------------- h_stop only
+def fit_stop_only(
+    zeta_stop_data: ArrayLike, h_stop_data: ArrayLike, *, zeta3: float, beta: float, beta_star: float,
+    kappa: float = 1.0, g: float = 9.81, name: str = "fitted", source: str = "",
+) -> tuple[HystereticFriction, FitReport]:
+    """Fit ζ1, ζ2 and 𝓛 of (3.10) to deposits alone; ζ3 is NOT constrained by them and is passed through.
+
+    Residuals ζ_data − ζ_stop(h_data) (rad), 𝓛 fitted as ln 𝓛, as in :func:`fit_stop_start`.
+    """
+    zs, hs = _paired(zeta_stop_data, h_stop_data, ("zeta_stop_data", "h_stop_data"))
+    if zs.size < 3:
+        raise DomainError(f"fitting zeta1, zeta2 and L needs at least 3 h_stop points; got {zs.size}")
+
+    def residuals(p: np.ndarray) -> np.ndarray:
+        mu1, mu2 = np.tan(p[:2])
+        return zs - np.arctan(mu1 + (mu2 - mu1) / (1.0 + hs / np.exp(p[2])))
+
+    scale = float(np.median(hs))
+    best = None
+    for L in scale * np.logspace(-3, 3, 121):
+        design = np.column_stack([np.ones_like(hs), L / (L + hs)])
+        coef, *_ = np.linalg.lstsq(design, np.tan(zs), rcond=None)
+        rss = float(np.sum((design @ coef - np.tan(zs)) ** 2))
+        if coef[1] > 0 and (best is None or rss < best[1]):
+            best = ((coef, L), rss)
+    if best is None:
+        raise DomainError("the h_stop data do not decrease with angle; cannot fit (3.10)")
+    (mu1, spread), L0 = best[0]
+    x0 = np.array([*np.arctan(np.clip([mu1, mu1 + spread], 1e-6, 1e6)), math.log(L0)])
+    lower, upper = [1e-6, 1e-6, -np.inf], [math.pi / 2 - 1e-6] * 2 + [np.inf]
+    fit = least_squares(residuals, np.clip(x0, np.add(lower, 1e-9), np.subtract(upper, 1e-9)), bounds=(lower, upper),
+                        method="trf", x_scale="jac", xtol=1e-15, ftol=1e-15, gtol=1e-15)
+    zeta1, zeta2, log_L = (float(v) for v in fit.x)
+    L = math.exp(log_L)
+    cov = _covariance(fit.jac, fit.fun)
+    errors = [float(e) for e in np.sqrt(np.clip(np.diag(cov), 0.0, None))]
+    if not zeta1 < zeta3 < zeta2:
+        zeta3 = 0.5 * (zeta1 + zeta2)
+    law = HystereticFriction(zeta1=zeta1, zeta2=zeta2, zeta3=zeta3, L=L, beta=beta, beta_star=beta_star,
+                             kappa=kappa, g=g, name=name, source=source or "fitted to h_stop data")
+    report = FitReport(
+        parameters={"zeta1": zeta1, "zeta2": zeta2, "L": L},
+        standard_errors={"zeta1": errors[0], "zeta2": errors[1], "L": L * errors[2]},
+        residual_norm=float(np.linalg.norm(fit.fun)), n_data=fit.fun.size, covariance=cov,
+        success=bool(fit.success), message=str(fit.message),
+    )
+    return law, report
+
+
+# ---------------------------------------------------------------------------- beta* and kappa
+def failure_threshold(law: HystereticFriction, zeta: np.ndarray, h0: np.ndarray) -> np.ndarray:
+    """The β* at which h0 = h0_min(ζ) (5.19): t = q/(1 + q), q = β h0/h_stop(ζ); NaN where uninformative.
+
+    A failure is predicted at (ζ, h0) iff β* ≤ t (and h0 < h_start).  Angles outside (ζ1, ζ2) give NaN.
+    """
+    t = np.full(zeta.shape, np.nan)
+    inside = (zeta > law.zeta1) & (zeta < law.zeta2)
+    if np.any(inside):
+        q = law.beta * h0[inside] / law.h_stop(zeta[inside])
+        t[inside] = q / (1.0 + q)
+    return t
+
+
+def failure_interval(law: HystereticFriction, zeta: ArrayLike, h0: ArrayLike, observed: ArrayLike):
+    """The range of β* in [β, 1) that misclassifies the fewest failure points (fig. 11, eq. 5.19).
+
+    Returns ``(low, high, misclassified, informative)``: β* in (low, high] predicts every point's
+    outcome but ``misclassified`` of them; ``informative`` counts the points that constrain β* (angles
+    in (ζ1, ζ2) and layers thinner than h_start).
+    """
+    zeta = np.asarray(zeta, dtype=float)
+    h0 = np.asarray(h0, dtype=float)
+    observed = np.asarray(observed, dtype=bool)
+    t = failure_threshold(law, zeta, h0)
+    holds = np.zeros(zeta.shape, dtype=bool)
+    ok = zeta < law.zeta4
+    holds[ok] = h0[ok] < law.h_start(zeta[ok])
+    informative = np.isfinite(t) & holds
+    fixed_wrong = int(np.sum(observed & ~informative))  # a failure where theory allows none, whatever beta*
+    cuts = np.unique(np.concatenate([[law.beta], t[informative][(t[informative] > law.beta)], [1.0]]))
+    best = None
+    for lo, hi in zip(cuts[:-1], cuts[1:]):
+        b = 0.5 * (lo + hi)
+        wrong = int(np.sum(observed[informative] & (t[informative] < b)) + np.sum(~observed[informative] & (t[informative] >= b)))
+        if best is None or wrong < best[2]:
+            best = [lo, hi, wrong]
+        elif wrong == best[2] and lo == best[1]:
+            best[1] = hi
+    return float(best[0]), float(best[1]), best[2] + fixed_wrong, int(np.sum(informative))
+
+
+def model_wave_speeds(law, zeta: np.ndarray, h0: np.ndarray) -> np.ndarray:
+    """|u_w| (m/s) of the exact wave at each point; 0 outside the existence range, as in fig. 12 (§5.3)."""
+    from .errors import ExistenceError
+    from .exact import solve_wave
+
+    out = np.zeros(zeta.shape)
+    for i, (z, h) in enumerate(zip(zeta, h0)):
+        try:
+            out[i] = solve_wave(law, float(z), float(h)).wave_speed
+        except ExistenceError:
+            out[i] = 0.0
+    return out
+
+
+def fit_wave_speeds(law: HystereticFriction, zeta: ArrayLike, h0: ArrayLike, speed: ArrayLike, *,
+                    beta_star_range: tuple[float, float] | None = None) -> tuple[HystereticFriction, FitReport]:
+    """Fit β* and κ of (3.7) to measured wave speeds |u_w| (m/s), the other parameters kept (§5.3).
+
+    κ is fitted as ln κ (standard error by the delta method); β* is bounded to ``beta_star_range``
+    (default [β, 0.99]), e.g. the interval allowed by failure observations.
+    """
+    zeta = np.asarray(zeta, dtype=float)
+    h0 = np.asarray(h0, dtype=float)
+    speed = np.asarray(speed, dtype=float)
+    if speed.size < 2:
+        raise DomainError(f"fitting beta_star and kappa needs at least 2 wave speeds; got {speed.size}")
+    lo, hi = beta_star_range if beta_star_range is not None else (law.beta, 0.99)
+    lo, hi = max(lo, law.beta), min(hi, 0.99)
+
+    def residuals(p: np.ndarray) -> np.ndarray:
+        trial = law.replace(beta_star=float(p[0]), kappa=float(math.exp(p[1])))
+        return model_wave_speeds(trial, zeta, h0) - speed
+
+    start = [float(np.clip(law.beta_star, lo + 1e-3 * (hi - lo), hi - 1e-3 * (hi - lo))), math.log(law.kappa)]
+    fit = least_squares(residuals, start, bounds=([lo, math.log(1e-4)], [hi, math.log(100.0)]), method="trf",
+                        diff_step=1e-6, xtol=1e-12, ftol=1e-12, gtol=1e-12)
+    beta_star, kappa = float(fit.x[0]), float(math.exp(fit.x[1]))
+    cov = _covariance(fit.jac, fit.fun)
+    se = np.sqrt(np.clip(np.diag(cov), 0.0, None))
+    fitted = law.replace(beta_star=beta_star, kappa=kappa)
+    report = FitReport(parameters={"beta_star": beta_star, "kappa": kappa},
+                       standard_errors={"beta_star": float(se[0]), "kappa": kappa * float(se[1])},
+                       residual_norm=float(np.linalg.norm(fit.fun)), n_data=speed.size, covariance=cov,
+                       success=bool(fit.success), message=str(fit.message))
+    return fitted, report
