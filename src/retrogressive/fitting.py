@@ -328,14 +328,13 @@ def failure_interval(law: HystereticFriction, zeta: ArrayLike, h0: ArrayLike, ob
 
 def model_wave_speeds(law, zeta: np.ndarray, h0: np.ndarray) -> np.ndarray:
     """|u_w| (m/s) of the exact wave at each point; 0 outside the existence range, as in fig. 12 (§5.3)."""
-    from .errors import ExistenceError
     from .exact import solve_wave
 
     out = np.zeros(zeta.shape)
     for i, (z, h) in enumerate(zip(zeta, h0)):
         try:
             out[i] = solve_wave(law, float(z), float(h)).wave_speed
-        except ExistenceError:
+        except DomainError:  # outside (zeta1, zeta4) or outside [h0_min, h0_max) (ExistenceError): no wave
             out[i] = 0.0
     return out
 

@@ -150,16 +150,16 @@ def _core_fit(data: MaterialData, base: HystereticFriction, name: str):
     if len(wave):
         if len(wave) < 2:
             raise _too_few(data, "wave", len(wave), ["beta_star", "kappa"])
-        for z, h, row in zip(wave.zeta, wave.h, wave.rows):
-            if not law.zeta1 < z < law.zeta4:
-                raise ConfigError(f"{data.source} row {row}, column angle_deg: {math.degrees(z):.6g} deg lies outside "
-                                  f"(zeta1, zeta4) = ({math.degrees(law.zeta1):.4g}, {math.degrees(law.zeta4):.4g}) "
-                                  f"deg of the fitted law, where no retrogressive wave exists")
-            if not h < law.h_start(z):
-                raise ConfigError(f"{data.source} row {row}, column h_mm: {h * 1e3:.6g} mm is not below h_start = "
-                                  f"{float(law.h_start(z)) * 1e3:.6g} mm (5.18): no wave can exist there")
         law, report = fit_wave_speeds(law, wave.zeta, wave.h, wave.speed, beta_star_range=bs_range)
         est.update(_estimates_from(report, ("kappa",)))
+        if bs_range is not None:  # the failure points exclude beta* outside their interval
+            e = est["beta_star"]
+            est["beta_star"] = Estimate(**{**e.__dict__, "ci_low": max(e.ci_low, bs_range[0]),
+                                           "ci_high": min(e.ci_high, bs_range[1])})
+        none = wave.rows[model_wave_speeds(law, wave.zeta, wave.h) == 0.0]
+        if none.size:
+            notes.append(f"the fitted law predicts no wave (speed 0, outside (5.18)-(5.19)) at the wave point(s) of "
+                         f"row(s) {', '.join(str(r) for r in none)}")
     elif failure is not None and failure["informative_points"]:
         lo, hi = failure["beta_star_low"], failure["beta_star_high"]
         mid = 0.5 * (lo + min(hi, 0.99))

@@ -1,3 +1,99 @@
+"""``retrogressive fit DATA.csv``: fit a material to measured h_stop/h_start, wave and failure points."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
 import click
+
+from ._common import emit, json_safe, material_option
+
+
+def _fmt(value: float, unit: str) -> str:
+    if not math.isfinite(value):
+        return "n/a"
+    digits = 4 if unit == "mm" else (3 if unit == "deg" else 4)
+    return f"{value:.{digits}f}" if unit in ("deg", "mm") else f"{value:.{digits}g}"
+
+
 @click.command("fit")
-def fit_command(): pass
+@click.argument("data_file", metavar="DATA.csv", type=click.Path(dir_okay=False))
+@click.option("--out", "out", type=click.Path(dir_okay=False), default=None,
+              help="Write the fitted material file (a [material] table, degrees and mm) here, atomically.")
+@click.option("--plot", "plot_dir", type=click.Path(file_okay=False), default=None,
+              help="Draw one figure per kind of data into this folder (fit_stop_start, fit_failure, fit_wave).")
+@click.option("--bootstrap", type=click.IntRange(0, 10000), default=0, show_default=True,
+              help="Also estimate the uncertainties from this many bootstrap resamples of the rows of each kind.")
+@click.option("--seed", type=int, default=0, show_default=True, help="Random seed of the bootstrap.")
+@click.option("--name", default=None, help="Name of the fitted material [default: the CSV file's stem].")
+@material_option()
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object (estimates, residuals, notes).")
+def fit_command(data_file: str, out: str | None, plot_dir: str | None, bootstrap: int, seed: int, name: str | None,
+                material: str, as_json: bool) -> None:
+    """Fit the friction law (3.6)-(3.8) to measurements in DATA.csv.
+
+    The CSV has the columns kind,angle_deg,h_mm,speed_cm_s,observed.  stop and start points
+    fit zeta1, zeta2, zeta3 and L (3.10)-(3.11); stop points alone fit zeta1, zeta2 and L and
+    leave zeta3 unconstrained; wave points (|u_w| in cm/s on a layer h_mm) fit beta* and kappa;
+    failure points (observed yes/no) bound beta* through h0_min (5.19).  Parameters the data do
+    not constrain (beta always) come from --material, the base law.  Each estimate is printed in
+    degrees or mm with its one-sigma error and 95 % interval; the residuals follow.
+    """
+    from ..errors import ConfigError
+    from ..fitting_data import load_material_data
+    from ..friction import HystereticFriction
+    from ..io.material import material_toml, resolve_material, write_material
+    from ..material_fit import fit_material
+
+    data = load_material_data(data_file)
+    base = resolve_material(material)
+    if not isinstance(base, HystereticFriction):
+        raise ConfigError(f"--material {material!r}: the base law of a fit must be a preset or a FILE.toml")
+    if out is not None and Path(out).is_dir():
+        raise ConfigError(f"--out {out!r} is a folder; give a file name such as material.toml")
+    result = fit_material(data, base=base, name=name or Path(data_file).stem, bootstrap=bootstrap, seed=seed)
+    comments = {e.name: (f"+/- {_fmt(e.sigma, e.unit)} (1 sigma), 95% [{_fmt(e.ci_low, e.unit)}, "
+                         f"{_fmt(e.ci_high, e.unit)}]" if math.isfinite(e.sigma) else e.method)
+                for e in result.estimates.values()}
+    written = []
+    if out is not None:
+        header = f"Fitted by `retrogressive fit {data_file}` (base law {base.name}).\n" + "\n".join(result.notes)
+        written.append(str(write_material(result.law, out, comments=comments, header=header)))
+    if plot_dir is not None:
+        from ..figures.fit_figures import draw_fit_figures
+
+        written += [str(p) for p in draw_fit_figures(result, Path(plot_dir))]
+    if as_json:
+        payload = result.to_dict()
+        payload["files"] = written
+        payload["material_toml"] = material_toml(result.law)
+        click.echo(json.dumps(json_safe(payload), indent=2, allow_nan=False))
+        return
+    click.echo(f"Fit of {data.source}: " + ", ".join(f"{data.count(k)} {k}" for k in ("stop", "start", "wave", "failure")))
+    click.echo(f"  {'parameter':<10} {'value':>10} {'1 sigma':>10}   {'95% interval':<24} method")
+    for e in result.estimates.values():
+        interval = f"[{_fmt(e.ci_low, e.unit)}, {_fmt(e.ci_high, e.unit)}]" if math.isfinite(e.ci_low) else ""
+        boot = (f"; bootstrap sigma {_fmt(e.bootstrap_sigma, e.unit)}, 95% [{_fmt(e.bootstrap_low, e.unit)}, "
+                f"{_fmt(e.bootstrap_high, e.unit)}]" if math.isfinite(e.bootstrap_sigma) else "")
+        click.echo(f"  {e.name:<10} {_fmt(e.value, e.unit):>10} {_fmt(e.sigma, e.unit):>10}   {interval:<24} "
+                   f"{e.method}{boot}")
+    if result.failure is not None:
+        f = result.failure
+        click.echo(f"  failure points: beta* in ({f['beta_star_low']:.4g}, {f['beta_star_high']:.4g}], "
+                   f"{f['misclassified']} misclassified, {f['informative_points']} informative")
+    click.echo("Residuals (data - model):")
+    for r in result.residuals:
+        if r["kind"] in ("stop", "start"):
+            text = f"{r['residual_deg']:+.3f} deg (model angle {r['model_angle_deg']:.3f} deg)"
+        elif r["kind"] == "wave":
+            text = f"{r['residual_cm_s']:+.3f} cm/s (model |u_w| {r['model_speed_cm_s']:.3f} cm/s)"
+        else:
+            text = f"observed {'yes' if r['observed'] else 'no'}, predicted {'yes' if r['predicted'] else 'no'}" + (
+                "" if r["agrees"] else "  <- disagrees")
+        click.echo(f"  row {r['row']:>4} {r['kind']:<7} {r['angle_deg']:7.3f} deg {r['h_mm']:7.4f} mm  {text}")
+    for note in result.notes:
+        click.echo(f"note: {note}")
+    for path in written:
+        click.echo(f"wrote {path}")

@@ -8,6 +8,7 @@ white circles, as in the paper.  The paper's own measurements are not in our cop
 
 from __future__ import annotations
 
+import math
 import os
 from pathlib import Path
 
@@ -33,13 +34,24 @@ POINTS_ENV = "RETROGRESSIVE_FIG06_POINTS"
 
 
 def make(out_dir: Path, *, data_dir: Path | None = None, quick: bool = False, force: bool = False,
-         points: str | os.PathLike | None = None) -> list[Path]:
-    """Draw figure 6 into ``out_dir`` (PNG and PDF); it needs no simulation."""
-    law = glass_ballotini_2019()
+         points: str | os.PathLike | None = None, law=None, data=None, name: str = NAME) -> list[Path]:
+    """Draw figure 6 into ``out_dir`` (PNG and PDF); it needs no simulation.
+
+    ``law`` (default the glass-ballotini preset) gives the curves; ``data`` (a
+    :class:`~retrogressive.fitting_data.MaterialData`) adds its stop and start points.
+    """
+    law = glass_ballotini_2019() if law is None else law
     measured = load_points(points if points is not None else os.environ.get(POINTS_ENV),
                            ("angle_deg", "h_mm", "curve"), what="figure 6 points")
+    if data is not None and (data.count("stop") or data.count("start")):
+        sel = (data.kind == "stop") | (data.kind == "start")
+        measured = {"angle_deg": deg(data.zeta[sel]), "h_mm": mm(data.h[sel]), "curve": data.kind[sel]}
     z1, z2, z3, z4 = (float(deg(a)) for a in (law.zeta1, law.zeta2, law.zeta3, law.zeta4))
-    lo, hi = 20.0, 37.0
+    lo, hi = (20.0, 37.0) if name == NAME and law.name == "glass_ballotini_2019" else (
+        math.floor(z1 - 1.0), math.ceil(z4 + 0.5))
+    y_hi = 4.0
+    if measured is not None and len(measured["h_mm"]):
+        y_hi = max(4.0, 1.15 * float(np.max(measured["h_mm"])))
     with paper_style():
         fig = new_figure(HALF_WIDTH, 2.7)
         ax = fig.add_subplot()
@@ -58,12 +70,14 @@ def make(out_dir: Path, *, data_dir: Path | None = None, quick: bool = False, fo
         ax.set_xlim(lo, hi)
         ax.xaxis.set_major_locator(MultipleLocator(2))
         ax.xaxis.set_minor_locator(MultipleLocator(0.5))
-        ax.set_ylim(0.0, 4.0)
+        ax.set_ylim(0.0, y_hi)
+        if law.name != "glass_ballotini_2019":
+            ax.set_title(law.name, fontsize=9, loc="left")
         ax.set_xlabel(r"$\zeta$ (deg)")
         ax.set_ylabel(r"$h$ (mm)")
         ax.legend(loc="upper right")
         res = resolution(quick)
-        return save(fig, out_dir, NAME, dpi=res.png_dpi)
+        return save(fig, out_dir, name, dpi=res.png_dpi)
 
 
 if __name__ == "__main__":  # pragma: no cover

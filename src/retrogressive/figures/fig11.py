@@ -35,14 +35,26 @@ CAPTION = (
 
 
 def make(out_dir: Path, *, data_dir: Path | None = None, quick: bool = False, force: bool = False,
-         points: str | os.PathLike | None = None) -> list[Path]:
-    """Draw figure 11 into ``out_dir`` (PNG and PDF); it needs no simulation."""
-    law = glass_ballotini_2019()
+         points: str | os.PathLike | None = None, law=None, data=None, name: str = NAME) -> list[Path]:
+    """Draw figure 11 into ``out_dir`` (PNG and PDF); it needs no simulation.
+
+    ``law`` (default the glass-ballotini preset) gives the domain; ``data`` (a
+    :class:`~retrogressive.fitting_data.MaterialData`) adds its failure points.
+    """
+    law = glass_ballotini_2019() if law is None else law
     measured = load_points(points if points is not None else os.environ.get(POINTS_ENV),
                            ("angle_deg", "h0_mm", "observed"), what="figure 11 points")
+    if data is not None and data.count("failure"):
+        sel = data.kind == "failure"
+        measured = {"angle_deg": deg(data.zeta[sel]), "h0_mm": mm(data.h[sel]), "observed": data.observed[sel]}
     res = resolution(quick)
     z1, z2, z3, z4 = (float(deg(a)) for a in (law.zeta1, law.zeta2, law.zeta3, law.zeta4))
     x_lo, x_hi, y_hi = 20.0, 38.0, 3.0
+    if law.name != "glass_ballotini_2019":
+        x_lo, x_hi = float(np.floor(z1 - 1.0)), float(np.ceil(z4 + 1.0))
+        y_hi = max(3.0, float(mm(law.h_start(min(law.zeta4, law.zeta3 + 0.2 * (law.zeta2 - law.zeta3))))))
+    if measured is not None and len(measured["h0_mm"]):
+        y_hi = max(y_hi, 1.15 * float(np.max(measured["h0_mm"])))
     zs = np.linspace(z1 + 1e-4, z4 - 1e-4, 2000)
     lower = mm(bounds.h0_min(law, rad(zs)))
     upper = mm(bounds.h0_max(law, rad(zs)))
@@ -71,13 +83,15 @@ def make(out_dir: Path, *, data_dir: Path | None = None, quick: bool = False, fo
                     markersize=4, label="not observed", zorder=4)
         ax.set_xlim(x_lo, x_hi)
         ax.set_ylim(0.0, y_hi)
+        if law.name != "glass_ballotini_2019":
+            ax.set_title(law.name, fontsize=9, loc="left")
         ax.xaxis.set_major_locator(MultipleLocator(2))
         ax.xaxis.set_minor_locator(MultipleLocator(0.5))
         ax.set_xlabel(r"$\zeta$ (deg)")
         ax.set_ylabel(r"$h_0$ (mm)")
         ax.legend(loc="upper right", fontsize=7.5, bbox_to_anchor=(1.0, 0.9), frameon=True, facecolor="white",
                   edgecolor="none", framealpha=1.0)
-        return save(fig, out_dir, NAME, dpi=res.png_dpi)
+        return save(fig, out_dir, name, dpi=res.png_dpi)
 
 
 if __name__ == "__main__":  # pragma: no cover

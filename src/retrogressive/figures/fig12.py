@@ -40,8 +40,16 @@ def speed_curve(law, h0: float, lo_deg: float, hi_deg: float, n: int) -> tuple[n
     return z, u
 
 
-def make(out_dir: Path, *, data_dir: Path | None = None, quick: bool = False, force: bool = False) -> list[Path]:
-    """Draw figure 12 into ``out_dir`` (PNG and PDF); it needs no simulation."""
+def make(out_dir: Path, *, data_dir: Path | None = None, quick: bool = False, force: bool = False,
+         law=None, data=None, name: str = NAME) -> list[Path]:
+    """Draw figure 12 into ``out_dir`` (PNG and PDF); it needs no simulation.
+
+    With another ``law`` or measured ``data`` (a :class:`~retrogressive.fitting_data.MaterialData`)
+    the panels are the distinct layer thicknesses of its wave points (or, without any, the layers at
+    the same place in (ζ1, ζ2) as the paper's h_stop(24°) and h_stop(25°)), with the points drawn.
+    """
+    if law is not None and law.name != "glass_ballotini_2019" or data is not None:
+        return _make_for_law(out_dir, glass_ballotini_2019() if law is None else law, data, name, quick)
     law = glass_ballotini_2019()
     pf = pouliquen_forterre_2002()
     res = resolution(quick)
@@ -73,6 +81,64 @@ def make(out_dir: Path, *, data_dir: Path | None = None, quick: bool = False, fo
         axes[0].set_ylabel(r"$|u_w|$ (cm s$^{-1}$)")
         axes[1].legend(loc="lower right", fontsize=7.5)
         return save(fig, out_dir, NAME, dpi=res.png_dpi)
+
+
+def panel_layers(law, data, most: int = 3) -> list[float]:
+    """Layer thicknesses h0 (m) of the panels: the wave points' distinct h0 (to 0.01 mm), else two like the paper's."""
+    if data is not None and data.count("wave"):
+        groups = np.unique(np.round(data.select("wave").h * 1e5) / 1e5)
+        return [float(h) for h in groups[:most]]
+    ref = glass_ballotini_2019()
+    out = []
+    for zeta0 in (24.0, 25.0):
+        frac = (rad(zeta0) - ref.zeta1) / (ref.zeta2 - ref.zeta1)
+        out.append(float(law.h_stop(law.zeta1 + frac * (law.zeta2 - law.zeta1))))
+    return out
+
+
+def _make_for_law(out_dir: Path, law, data, name: str, quick: bool) -> list[Path]:
+    res = resolution(quick)
+    n = 200 if quick else 800
+    layers = panel_layers(law, data)
+    waves = data.select("wave") if data is not None else None
+    fails = data.select("failure") if data is not None else None
+    with paper_style():
+        fig = new_figure(FULL_WIDTH if len(layers) > 1 else FULL_WIDTH / 2 + 0.3, 2.6)
+        axes = np.atleast_1d(fig.subplots(1, len(layers), sharey=True, gridspec_kw=dict(wspace=0.06)))
+        top = 1.0
+        for ax, h0, label in zip(axes, layers, ("(a)", "(b)", "(c)")):
+            z_min, z_max = float(deg(bounds.angle_min(law, h0))), float(deg(bounds.angle_max(law, h0)))
+            lo, hi = z_min - 1.0, z_max + 1.0
+            sel_w = sel_f = None
+            if waves is not None and len(waves):
+                sel_w = np.abs(waves.h - h0) <= 0.5e-5
+                if np.any(sel_w):
+                    lo, hi = min(lo, float(deg(waves.zeta[sel_w].min())) - 0.3), max(hi, float(deg(waves.zeta[sel_w].max())) + 0.3)
+            if fails is not None and len(fails):
+                sel_f = np.abs(fails.h - h0) <= 0.5e-5
+            z, u = speed_curve(law, h0, lo, hi, n)
+            top = max(top, float(np.max(cm_s(u))))
+            ax.plot(z, cm_s(u), color=RED, label=rf"theory, $\kappa={law.kappa:.3g}$, $\beta_*={law.beta_star:.3g}$", zorder=3)
+            if sel_w is not None and np.any(sel_w):
+                ax.plot(deg(waves.zeta[sel_w]), cm_s(waves.speed[sel_w]), "o", markerfacecolor="white",
+                        markeredgecolor="black", markersize=4, label="measured", zorder=4)
+                top = max(top, float(np.max(cm_s(waves.speed[sel_w]))))
+            if sel_f is not None and np.any(sel_f & ~fails.observed):
+                none = sel_f & ~fails.observed
+                ax.plot(deg(fails.zeta[none]), np.zeros(int(none.sum())), "x", color="black", markersize=4,
+                        label="no failure", zorder=4, clip_on=False)
+            for value, text in ((z_min, r"$\zeta^{min}$"), (z_max, r"$\zeta^{max}$")):
+                ax.axvline(value, color="0.45", ls=(0, (4, 3)), lw=0.7, zorder=1)
+            panel_label(ax, label, y=0.97)
+            ax.text(0.97, 0.96, rf"$h_0={mm(h0):.2f}$ mm", transform=ax.transAxes, fontsize=8.5, ha="right",
+                    va="top", zorder=4, bbox=dict(facecolor="white", edgecolor="none", pad=1.0))
+            ax.set_xlim(lo, hi)
+            ax.set_xlabel(r"$\zeta$ (deg)")
+        axes[0].set_ylim(0.0, 1.2 * top)
+        axes[0].set_ylabel(r"$|u_w|$ (cm s$^{-1}$)")
+        axes[0].set_title(law.name, fontsize=9, loc="left", pad=12)
+        axes[-1].legend(loc="lower right", fontsize=7.5)
+        return save(fig, out_dir, name, dpi=res.png_dpi)
 
 
 if __name__ == "__main__":  # pragma: no cover
