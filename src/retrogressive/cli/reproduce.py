@@ -11,6 +11,8 @@ from pathlib import Path
 
 import click
 
+from ._common import material_option
+
 
 @click.command("reproduce")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False),
@@ -21,7 +23,11 @@ import click
 @click.option("--force", is_flag=True, help="Recompute the cached simulation and maps in OUT/data.")
 @click.option("--json", "as_json", is_flag=True, help="Print report.json (the table of quoted numbers) to stdout.")
 @click.option("--progress/--no-progress", default=None, help="Progress bar on stderr (default: when a terminal).")
-def reproduce_command(out_dir: Path, quick: bool, force: bool, as_json: bool, progress: bool | None) -> None:
+@material_option(default=None)
+@click.option("--data", "data_file", type=click.Path(dir_okay=False), default=None,
+              help="Measured points (the CSV of `retrogressive fit`) to overlay on figs 6, 11 and 12.")
+def reproduce_command(out_dir: Path, quick: bool, force: bool, as_json: bool, progress: bool | None,
+                      material: str | None, data_file: str | None) -> None:
     """Reproduce figures 6-13 and movies 5-6 of Russell et al. (2019) and write report.html.
 
     What is kept: the simulation and the fig. 13 maps in OUT/data are cached and reused by the
@@ -33,6 +39,9 @@ def reproduce_command(out_dir: Path, quick: bool, force: bool, as_json: bool, pr
     from ..io import OutputLock, check_output_dir
     from ..io.atomic import interrupt_once
 
+    if material is not None or data_file is not None:
+        _reproduce_material(out_dir, material, data_file, quick, force, as_json, progress)
+        return
     out_dir = check_output_dir(out_dir)
     with OutputLock(out_dir, inside=True), interrupt_once():
         page = reproduce(out_dir, quick=quick, force=force, progress=progress)
@@ -46,4 +55,31 @@ def reproduce_command(out_dir: Path, quick: bool, force: bool, as_json: bool, pr
         click.echo(line)
     passed = sum(r["passed"] for r in report["table"])
     click.echo(f"{passed} of {len(report['table'])} quoted numbers within tolerance ({report['mode']} run)")
+    click.echo(f"report: {page}")
+
+
+def _reproduce_material(out_dir, material, data_file, quick, force, as_json, progress) -> None:
+    """Figures 6 and 9-13 for --material (a preset or FILE.toml), with --data points on figs 6, 11 and 12."""
+    from ..errors import ConfigError
+    from ..figures.reproduce import reproduce_material
+    from ..fitting_data import load_material_data
+    from ..friction import HystereticFriction
+    from ..io import OutputLock, check_output_dir
+    from ..io.atomic import interrupt_once
+    from ..io.material import resolve_material
+
+    law = resolve_material(material or "glass_ballotini_2019")
+    if not isinstance(law, HystereticFriction) or type(law) is not HystereticFriction:
+        raise ConfigError(f"reproduce --material {material!r}: the figures use the closed forms of the law (3.6)-(3.8); "
+                          f"give a preset or a FILE.toml (a Python law of one's own works with wave, bounds and simulate)")
+    data = load_material_data(data_file) if data_file is not None else None
+    out_dir = check_output_dir(out_dir)
+    with OutputLock(out_dir, inside=True), interrupt_once():
+        page = reproduce_material(out_dir, law, data=data, data_file=data_file, quick=quick, force=force,
+                                  progress=progress)
+    report = json.loads((page.parent / "report.json").read_text(encoding="utf-8"))
+    if as_json:
+        click.echo(json.dumps(report, indent=2, ensure_ascii=False))
+        return
+    click.echo(f"figures 6 and 9-13 for material {law.name}: " + ", ".join(report["figures"]))
     click.echo(f"report: {page}")

@@ -375,3 +375,35 @@ def main(make: Callable[..., list[Path]], name: str, argv: Sequence[str] | None 
         parser.exit(2, f"error: {exc}\n")
     for p in paths:
         print(p)
+
+
+# ---------------------------------------------------------------------------- figures for any law
+def is_paper_law(law) -> bool:
+    """True for the law the paper's figures were drawn for (None means it)."""
+    return law is None or (getattr(law, "name", "") == "glass_ballotini_2019")
+
+
+def paper_like_angle(law, angle_deg: float) -> float:
+    """The angle (rad) at the same relative place in (ζ3, ζ2) of ``law`` as ``angle_deg`` in the preset's."""
+    from ..friction import glass_ballotini_2019
+
+    ref = glass_ballotini_2019()
+    frac = (math.radians(angle_deg) - ref.zeta3) / (ref.zeta2 - ref.zeta3)
+    return law.zeta3 + frac * (law.zeta2 - law.zeta3)
+
+
+def paper_like_layers(law, zeta: float, layer_angles_deg, ref_angle_deg: float) -> list[float]:
+    """Layers h0 (m) at the same relative places in [h0_min, h_start) of ``law`` at ζ as the paper's
+    h_stop(angle) layers in the preset's at ``ref_angle_deg``."""
+    from ..exact import bounds
+    from ..friction import glass_ballotini_2019
+
+    ref = glass_ballotini_2019()
+    z_ref = math.radians(ref_angle_deg)
+    lo_ref, hi_ref = float(bounds.h0_min(ref, z_ref)), float(bounds.h0_max(ref, z_ref))
+    lo, hi = float(bounds.h0_min(law, zeta)), float(bounds.h0_max(law, zeta))
+    out = []
+    for a in layer_angles_deg:
+        frac = (float(ref.h_stop(math.radians(a))) - lo_ref) / (hi_ref - lo_ref)
+        out.append(lo + min(max(frac, 1e-6), 1 - 1e-6) * (hi - lo))
+    return out

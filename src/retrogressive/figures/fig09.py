@@ -10,7 +10,7 @@ import numpy as np
 from ..exact.travelling_wave import solve_wave
 from ..friction import glass_ballotini_2019
 from ._common import (
-    BLUE_SHADE, GREEN, HALF_WIDTH, ORANGE, RED, TRAJECTORY, main, mark, marker_legend_handles, mm, new_figure,
+    BLUE_SHADE, GREEN, is_paper_law, paper_like_angle, paper_like_layers, HALF_WIDTH, ORANGE, RED, TRAJECTORY, main, mark, marker_legend_handles, mm, new_figure,
     paper_style, rad, resolution, save,
 )
 
@@ -45,19 +45,31 @@ def trajectories(law, zeta: float, layers_m) -> list[dict]:
     return out
 
 
-def make(out_dir: Path, *, data_dir: Path | None = None, quick: bool = False, force: bool = False) -> list[Path]:
-    """Draw figure 9 into ``out_dir`` (PNG and PDF); it needs no simulation."""
-    law = glass_ballotini_2019()
-    zeta = float(rad(ANGLE_DEG))
+def make(out_dir: Path, *, data_dir: Path | None = None, quick: bool = False, force: bool = False,
+         law=None) -> list[Path]:
+    """Draw figure 9 into ``out_dir`` (PNG and PDF); it needs no simulation.
+
+    For another ``law`` the angle and the layers sit at the same relative places in (ζ3, ζ2) and
+    [h0_min, h_start) as the paper's (:func:`._common.paper_like_angle`, :func:`._common.paper_like_layers`).
+    """
+    paper = is_paper_law(law)
+    law = glass_ballotini_2019() if law is None else law
+    zeta = float(rad(ANGLE_DEG)) if paper else paper_like_angle(law, ANGLE_DEG)
+    layers = ([float(law.h_stop(rad(a))) for a in LAYER_ANGLES_DEG] if paper
+              else paper_like_layers(law, zeta, LAYER_ANGLES_DEG, ANGLE_DEG))
     res = resolution(quick)
     n = 300 if quick else 900
     fr_max, h_max = 0.7, 2.6e-3
+    if not paper:
+        h_max = 1.35 * float(law.h_start(zeta))
     fr = np.linspace(0.0, fr_max, n)
     h = np.linspace(h_max / n, h_max, n)
     FR, H = np.meshgrid(fr, h)
     S = law.net_acceleration(H, FR, zeta)
     h_start, h_star, h_stop = (float(f(zeta)) for f in (law.h_start, law.h_star, law.h_stop))
-    curves = trajectories(law, zeta, [float(law.h_stop(rad(a))) for a in LAYER_ANGLES_DEG])
+    curves = trajectories(law, zeta, layers)
+    if not paper:
+        fr_max = max(0.3, 1.25 * max(c["solution"].Fr_inf for c in curves))
 
     with paper_style():
         fig = new_figure(HALF_WIDTH + 0.4, 3.3)
@@ -80,11 +92,13 @@ def make(out_dir: Path, *, data_dir: Path | None = None, quick: bool = False, fo
             mark(ax, sol.Fr_c, mm(sol.h_c), "critical", zorder=6)
             mark(ax, sol.Fr_inf, mm(sol.h_inf), "far_field")
         ax.text(0.04, 0.9 * mm(h_max), r"$S>0$", fontsize=10)
-        ax.text(0.5, 0.15, r"$S<0$", fontsize=10)
+        ax.text(0.7 * fr_max, 0.06 * mm(h_max), r"$S<0$", fontsize=10)
         ax.set_xlim(0.0, fr_max)
         ax.set_ylim(0.0, mm(h_max))
         ax.set_xlabel(r"$Fr$")
         ax.set_ylabel(r"$h$ (mm)")
+        if not paper:
+            ax.set_title(rf"{law.name}, $\zeta={math.degrees(zeta):.2f}^\circ$", fontsize=9, loc="left")
         fig.legend(handles=marker_legend_handles(5.0), loc="upper center", ncols=2, fontsize=7.5,
                    handletextpad=0.3, columnspacing=1.0, bbox_to_anchor=(0.5, 0.0))
         return save(fig, out_dir, NAME, dpi=res.png_dpi)

@@ -9,7 +9,7 @@ import numpy as np
 from ..exact.profile import wave_profile
 from ..friction import glass_ballotini_2019
 from ._common import (
-    HALF_WIDTH, TRAJECTORY, cm_s, main, mark, marker_legend_handles, mm, new_figure, panel_label, paper_style, rad,
+    HALF_WIDTH, TRAJECTORY, is_paper_law, paper_like_angle, paper_like_layers, cm_s, main, mark, marker_legend_handles, mm, new_figure, panel_label, paper_style, rad,
     resolution, save,
 )
 from .fig09 import ANGLE_DEG, LAYER_ANGLES_DEG
@@ -28,14 +28,18 @@ CAPTION = (
 )
 
 
-def make(out_dir: Path, *, data_dir: Path | None = None, quick: bool = False, force: bool = False) -> list[Path]:
-    """Draw figure 10 into ``out_dir`` (PNG and PDF); it needs no simulation."""
-    law = glass_ballotini_2019()
-    zeta = float(rad(ANGLE_DEG))
+def make(out_dir: Path, *, data_dir: Path | None = None, quick: bool = False, force: bool = False,
+         law=None) -> list[Path]:
+    """Draw figure 10 into ``out_dir`` (PNG and PDF); it needs no simulation (``law``: as for fig. 9)."""
+    paper = is_paper_law(law)
+    law = glass_ballotini_2019() if law is None else law
+    zeta = float(rad(ANGLE_DEG)) if paper else paper_like_angle(law, ANGLE_DEG)
+    layers = ([float(law.h_stop(rad(a))) for a in LAYER_ANGLES_DEG] if paper
+              else paper_like_layers(law, zeta, LAYER_ANGLES_DEG, ANGLE_DEG))
     res = resolution(quick)
     lo, hi = XI_RANGE_MM
-    profiles = [wave_profile(law, zeta, float(law.h_stop(rad(a))), static_length=-lo * 1e-3,
-                             far_field_rtol=1e-4, n_points=800 if quick else 3000) for a in LAYER_ANGLES_DEG]
+    profiles = [wave_profile(law, zeta, h0, static_length=-lo * 1e-3,
+                             far_field_rtol=1e-4, n_points=800 if quick else 3000) for h0 in layers]
     with paper_style():
         fig = new_figure(HALF_WIDTH + 0.4, 4.6)
         axes = fig.subplots(2, 1, sharex=True, gridspec_kw=dict(hspace=0.08))
@@ -57,8 +61,13 @@ def make(out_dir: Path, *, data_dir: Path | None = None, quick: bool = False, fo
         axes[0].set_ylabel(r"$h$ (mm)")
         axes[1].set_ylabel(r"$\bar u$ (cm s$^{-1}$)")
         axes[1].set_xlabel(r"$\xi$ (mm)")
-        axes[0].set_ylim(0.0, 2.75)
-        axes[1].set_ylim(0.0, 7.5)
+        if paper:
+            axes[0].set_ylim(0.0, 2.75)
+            axes[1].set_ylim(0.0, 7.5)
+        else:
+            axes[0].set_ylim(0.0, 1.15 * mm(max(p.solution.h0 for p in profiles)))
+            axes[1].set_ylim(0.0, 1.15 * cm_s(max(p.solution.u_inf for p in profiles)))
+            axes[0].set_title(rf"{law.name}, $\zeta={float(np.degrees(zeta)):.2f}^\circ$", fontsize=9, loc="left")
         axes[1].set_xlim(lo, hi)
         for ax, label in zip(axes, ("(a)", "(b)")):
             ax.axvline(0.0, color="0.6", lw=0.5, ls=":", zorder=0)

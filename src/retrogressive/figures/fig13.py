@@ -17,7 +17,7 @@ from ..exact.speed_map import wave_speed_map
 from ..friction import glass_ballotini_2019
 from ..io.netcdf import checksum_matches, open_simulation, write_netcdf
 from ._common import (
-    FULL_WIDTH, GREEN, RED, cm_s, deg, main, mm, new_figure, paper_style, rad, resolution, same_parameters, save, warn_damaged,
+    FULL_WIDTH, GREEN, RED, is_paper_law, cm_s, deg, main, mm, new_figure, paper_style, rad, resolution, same_parameters, save, warn_damaged,
 )
 
 NAME = "fig13"
@@ -36,10 +36,13 @@ CAPTION = (
 )
 
 
-def speed_map(data_dir: Path | None, kappa: float, n: int, force: bool) -> xr.Dataset:
-    """|u_w| (m/s) on an n × n grid of (ζ, h0) for the glass-ballotini law with this κ; cached in ``data_dir``."""
-    path = None if data_dir is None else Path(data_dir) / f"fig13_speed_map_kappa{kappa:g}_{n}.nc"
-    law = glass_ballotini_2019().replace(kappa=kappa)
+def speed_map(data_dir: Path | None, kappa: float, n: int, force: bool, base=None,
+              angle_range=ANGLE_RANGE_DEG, h0_max_mm: float = H0_MAX_MM) -> xr.Dataset:
+    """|u_w| (m/s) on an n × n grid of (ζ, h0) for ``base`` (default glass ballotini) with this κ; cached in ``data_dir``."""
+    base = glass_ballotini_2019() if base is None else base
+    prefix = "fig13_speed_map" if is_paper_law(base) else f"fig13_{''.join(c if c.isalnum() else '_' for c in base.name)}"
+    path = None if data_dir is None else Path(data_dir) / f"{prefix}_kappa{kappa:g}_{n}.nc"
+    law = base.replace(kappa=kappa)
     if path is not None and path.exists() and not force:
         try:
             cached = open_simulation(path)
@@ -47,10 +50,11 @@ def speed_map(data_dir: Path | None, kappa: float, n: int, force: bool) -> xr.Da
             cached = None
         if cached is not None and not checksum_matches(cached):
             warn_damaged(path)
-        elif cached is not None and same_parameters(cached.attrs, law.describe()):
+        elif cached is not None and same_parameters(cached.attrs, law.describe()) and cached["angle"].size == n \
+                and np.isclose(float(cached["angle"][0]), angle_range[0]) and np.isclose(float(cached["h0"][-1]) * 1e3, h0_max_mm):
             return cached
-    zs = np.linspace(*ANGLE_RANGE_DEG, n)
-    h0s = np.linspace(H0_MAX_MM / n, H0_MAX_MM, n) * 1e-3
+    zs = np.linspace(*angle_range, n)
+    h0s = np.linspace(h0_max_mm / n, h0_max_mm, n) * 1e-3
     speeds = wave_speed_map(law, rad(zs), h0s)
     ds = xr.Dataset(
         {"wave_speed": (("h0", "angle"), speeds, {"long_name": "retrogressive wave speed |u_w|, eq. (5.22)",
@@ -64,10 +68,15 @@ def speed_map(data_dir: Path | None, kappa: float, n: int, force: bool) -> xr.Da
     return ds
 
 
-def make(out_dir: Path, *, data_dir: Path | None = None, quick: bool = False, force: bool = False) -> list[Path]:
-    """Draw figure 13 into ``out_dir`` (PNG and PDF)."""
+def make(out_dir: Path, *, data_dir: Path | None = None, quick: bool = False, force: bool = False,
+         law=None) -> list[Path]:
+    """Draw figure 13 into ``out_dir`` (PNG and PDF).  For another ``law``: (a) its own κ, (b) κ = 10⁻³."""
     res = resolution(quick)
-    base = glass_ballotini_2019()
+    paper = is_paper_law(law)
+    base = glass_ballotini_2019() if law is None else law
+    kappas = KAPPAS if paper else (base.kappa, 1e-3)
+    angle_range = ANGLE_RANGE_DEG if paper else (float(np.floor(deg(base.zeta1))), float(np.ceil(deg(base.zeta4))))
+    h0_top = H0_MAX_MM if paper else max(1.0, round(float(mm(base.h_start(base.zeta3 + 0.15 * (base.zeta2 - base.zeta3)))), 1))
     z1, z4 = float(deg(base.zeta1)), float(deg(base.zeta4))
     zs_line = np.linspace(z1 + 1e-4, z4 - 1e-4, 1500)
     lower = mm(bounds.h0_min(base, rad(zs_line)))
@@ -75,8 +84,8 @@ def make(out_dir: Path, *, data_dir: Path | None = None, quick: bool = False, fo
     with paper_style():
         fig = new_figure(FULL_WIDTH, 2.9)
         axes = fig.subplots(1, 2, sharey=True, gridspec_kw=dict(wspace=0.06))
-        for ax, kappa, label in zip(axes, KAPPAS, ("(a)", "(b)")):
-            ds = speed_map(data_dir, kappa, res.map_points, force)
+        for ax, kappa, label in zip(axes, kappas, ("(a)", "(b)")):
+            ds = speed_map(data_dir, kappa, res.map_points, force, base, angle_range, h0_top)
             speed = cm_s(ds["wave_speed"].values)
             speed = np.where(speed > 0, speed, np.nan)
             Z, H = np.meshgrid(ds["angle"].values, mm(ds["h0"].values))
@@ -88,12 +97,14 @@ def make(out_dir: Path, *, data_dir: Path | None = None, quick: bool = False, fo
             ax.plot(zs_line, lower, color="black", ls=(0, (1, 1.5)), lw=1.3, label=r"$h_0^{min}$")
             ax.plot(zs_line, np.where(np.isfinite(upper), upper, np.nan), color=GREEN, lw=1.3,
                     label=r"$h_0^{max}=h_{start}$")
-            ax.set_xlim(*ANGLE_RANGE_DEG)
-            ax.set_ylim(0.0, H0_MAX_MM)
+            ax.set_xlim(*angle_range)
+            ax.set_ylim(0.0, h0_top)
             ax.xaxis.set_major_locator(MultipleLocator(2))
             ax.xaxis.set_minor_locator(MultipleLocator(0.5))
             ax.set_xlabel(r"$\zeta$ (deg)")
-            kappa_text = r"$\kappa=1$" if kappa == 1 else r"$\kappa=10^{-3}$"
+            kappa_text = r"$\kappa=1$" if kappa == 1 else (r"$\kappa=10^{-3}$" if kappa == 1e-3 else rf"$\kappa={kappa:.3g}$")
+            if not paper:
+                kappa_text = f"{base.name}, " + kappa_text
             ax.set_title(f"{label}  {kappa_text}", loc="left", fontsize=10)
             _friction_inset(ax, base.replace(kappa=kappa))
         axes[0].set_ylabel(r"$h_0$ (mm)")

@@ -256,6 +256,29 @@ figcaption { font-size: 0.9rem; } .note { color: #555; font-size: 0.8rem; } code
 """
 
 
+def _heading(meta: dict[str, Any], passed: int, total: int) -> list[str]:
+    e = html.escape
+    if meta.get("material"):
+        return [
+            f"<h1>Figures 6 and 9–13 of Russell et al. (2019) for the material <i>{e(str(meta['material']))}</i></h1>",
+            f"<p>retrogressive {e(str(meta['version']))} · {e(meta['mode'])} run · generated {e(meta['generated'])} · "
+            f"material: {e(str(meta['material']))} ({e(str(meta.get('material_source', '')))})"
+            + (f" · measured points from {e(str(meta['data_file']))}" if meta.get("data_file") else "") + ".</p>",
+            "<p class='note'>Every curve is computed for this material's friction law (parameters below); the paper's "
+            "quoted numbers belong to its glass ballotini and are not compared here. Measured points, where given, are "
+            "drawn on figs 6, 11 and 12.</p>",
+        ]
+    return [
+        "<h1>Reproduction of Russell et al. (2019), <i>Retrogressive failure of a static granular layer on an "
+        "inclined plane</i>, J. Fluid Mech. 869, 313–340</h1>",
+        f"<p>retrogressive {e(str(meta['version']))} · {e(meta['mode'])} run ({e(meta['resolution'])}) · generated "
+        f"{e(meta['generated'])} · {passed} of {total} quoted numbers within tolerance.</p>",
+        "<p class='note'>Table 1 of the paper is missing from our copy: ζ1, ζ2, ζ3 and 𝓛 are reconstructed so that "
+        "the law reproduces the numbers the paper quotes; β, β* and κ are from §3.2. The paper's measured data points "
+        "(figs 6, 11 and 12) are not in our copy either.</p>",
+    ]
+
+
 def _html(out_dir: Path, rows, experiments, figures, movies, parameters, meta) -> str:
     e = html.escape
     passed = sum(r.passed for r in rows)
@@ -263,17 +286,13 @@ def _html(out_dir: Path, rows, experiments, figures, movies, parameters, meta) -
         "<!DOCTYPE html>", '<html lang="en"><head><meta charset="utf-8">',
         "<title>retrogressive — reproduction of Russell et al. (2019)</title>",
         f"<style>{_CSS}</style></head><body>",
-        "<h1>Reproduction of Russell et al. (2019), <i>Retrogressive failure of a static granular layer on an "
-        "inclined plane</i>, J. Fluid Mech. 869, 313–340</h1>",
-        f"<p>retrogressive {e(str(meta['version']))} · {e(meta['mode'])} run ({e(meta['resolution'])}) · generated "
-        f"{e(meta['generated'])} · {passed} of {len(rows)} quoted numbers within tolerance.</p>",
-        "<p class='note'>Table 1 of the paper is missing from our copy: ζ1, ζ2, ζ3 and 𝓛 are reconstructed so that "
-        "the law reproduces the numbers the paper quotes; β, β* and κ are from §3.2. The paper's measured data points "
-        "(figs 6, 11 and 12) are not in our copy either.</p>",
+        *_heading(meta, passed, len(rows)),
         "<h2>Numbers quoted in the paper</h2>",
         "<table><tr><th>quantity</th><th>where</th><th>paper</th><th>ours</th><th>unit</th><th>rel. diff.</th>"
         "<th>tolerance</th><th></th><th>note</th></tr>",
     ]
+    if not rows:  # a material of one's own: no quoted numbers to compare with
+        parts = parts[:-2]
     for r in rows:
         status = "<span class='pass'>pass</span>" if r.passed else "<span class='fail'>FAIL</span>"
         parts.append(
@@ -281,16 +300,19 @@ def _html(out_dir: Path, rows, experiments, figures, movies, parameters, meta) -
             f"<td class='num'>{_fmt(r.ours)}</td><td>{e(r.unit)}</td>"
             f"<td class='num'>{100 * r.relative_difference:+.2f} %</td><td>{e(r.tolerance_text)}</td>"
             f"<td>{status}</td><td class='note'>{e(r.note)}</td></tr>")
-    parts.append("</table>")
-    parts += ["<h2>Measurements quoted in the paper, beside the model</h2>",
+    parts.append("</table>" if rows else "")
+    if not experiments:
+        parts.append("<h2>Figures</h2>")
+    parts += [] if not experiments else ["<h2>Measurements quoted in the paper, beside the model</h2>",
               "<table><tr><th>quantity</th><th>where</th><th>measured</th><th>model</th><th>unit</th>"
               "<th>model − measured</th></tr>"]
     for x in experiments:
         parts.append(f"<tr><td>{e(x['quantity'])}</td><td>{e(x['source'])}</td><td class='num'>{_fmt(x['measured'])}</td>"
                      f"<td class='num'>{_fmt(x['model'])}</td><td>{e(x['unit'])}</td>"
                      f"<td class='num'>{100 * (x['model'] / x['measured'] - 1):+.1f} %</td></tr>")
-    parts.append("</table>")
-    parts.append("<h2>Figures</h2>")
+    if experiments:
+        parts.append("</table>")
+        parts.append("<h2>Figures</h2>")
     for f in figures:
         png = next(p for p in f.files if p.suffix == ".png")
         others = " · ".join(f"<a href='{e(str(p.relative_to(out_dir)))}'>{e(p.name)}</a>" for p in f.files)

@@ -117,6 +117,52 @@ def reproduce(out_dir: str | Path, *, quick: bool = False, force: bool = False,
     return page
 
 
+MATERIAL_FIGURES = ("fig06", "fig09", "fig10", "fig11", "fig12", "fig13")
+
+
+def reproduce_material(out_dir: str | Path, law, *, data=None, data_file: str | None = None, quick: bool = False,
+                       force: bool = False, progress: bool | None = None) -> Path:
+    """Figures 6 and 9–13 for the friction law ``law`` (and its measured ``data`` on figs 6, 11, 12), with a report.
+
+    Figures 7–8 and the movies need the time-dependent simulation of the paper's case and are not drawn.
+    """
+    from .. import __version__
+    from ..io.material import material_parameters
+    from .report import FigureEntry, write_report
+
+    out_dir = Path(out_dir)
+    data_dir, fig_dir = out_dir / "data", out_dir / "figures"
+    res = resolution(quick)
+    show = sys.stderr.isatty() if progress is None else bool(progress)
+    files: dict[str, list[Path]] = {}
+    timings: dict[str, float] = {}
+    from tqdm import tqdm
+
+    with tqdm(total=len(MATERIAL_FIGURES) + 1, desc="reproduce", unit="step", disable=not show, file=sys.stderr) as bar:
+        for name in MATERIAL_FIGURES:
+            bar.set_postfix_str(name)
+            start = time.perf_counter()
+            kwargs = {"law": law}
+            if name in ("fig06", "fig11", "fig12"):
+                kwargs["data"] = data
+            files[name] = _module(name).make(fig_dir, data_dir=data_dir, quick=quick, force=force and name == "fig13",
+                                             **kwargs)
+            timings[name] = time.perf_counter() - start
+            bar.update()
+        figures = [FigureEntry(name, f"{_module(name).TITLE.split(' — ')[0]} — for {law.name}",
+                               f"As in the paper, for the material {law.name}. " + _module(name).CAPTION,
+                               tuple(files[name])) for name in MATERIAL_FIGURES]
+        meta = {
+            "title": f"Figures 6 and 9-13 of Russell et al. (2019) for {law.name}", "version": __version__,
+            "mode": res.label, "generated": dt.datetime.now(dt.timezone.utc).replace(microsecond=0).isoformat(),
+            "material": law.name, "material_source": law.source, "data_file": data_file, "timings_s": timings,
+        }
+        page = write_report(out_dir, rows=[], experiments=[], figures=figures, movies=[],
+                            parameters={f"friction law {law.name}": material_parameters(law)}, meta=meta)
+        bar.update()
+    return page
+
+
 def _parameters(ds) -> dict[str, dict[str, object]]:
     """The friction law and the simulated case, from the simulation file's attributes."""
     law_keys = ("friction_law", "zeta1_deg", "zeta2_deg", "zeta3_deg", "L_m", "beta", "beta_star", "kappa",
