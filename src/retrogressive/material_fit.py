@@ -113,6 +113,7 @@ def _core_fit(data: MaterialData, base: HystereticFriction, name: str):
     notes: list[str] = []
     est: dict[str, Estimate] = {}
     law = base.replace(name=name, source=f"fitted to {data.source}")
+    shape_fit = None
     if len(start) and not len(stop):
         raise ConfigError(f"{data.source}, column kind: start points (rows {_rows(data, 'start')}) need stop points "
                           f"too: h_start (3.11) shares zeta1, zeta2 and L with h_stop (3.10)")
@@ -123,12 +124,14 @@ def _core_fit(data: MaterialData, base: HystereticFriction, name: str):
         law, report = fit_stop_start(stop.zeta, stop.h, start.zeta, start.h, law.beta, law.beta_star, law.kappa,
                                      g=law.g, name=name, source=law.source)
         est.update(_estimates_from(report, ("L",)))
+        shape_fit = (("zeta1", "zeta2", "zeta3", "L"), report.covariance)
     elif len(stop):
         if len(stop) < 3:
             raise _too_few(data, "stop", len(stop), ["zeta1", "zeta2", "L"])
         law, report = fit_stop_only(stop.zeta, stop.h, zeta3=base.zeta3, beta=law.beta, beta_star=law.beta_star,
                                     kappa=law.kappa, g=law.g, name=name, source=law.source)
         est.update(_estimates_from(report, ("L",)))
+        shape_fit = (("zeta1", "zeta2", "L"), report.covariance)
         est["zeta3"] = _fixed("zeta3", law.zeta3, "not constrained (no start points)")
         notes.append(f"zeta3 is not constrained by stop points alone; zeta3 = {math.degrees(law.zeta3):.4g} deg is "
                      f"taken from the base law {base.name} (or the middle of (zeta1, zeta2)); add start points to fit it")
@@ -151,6 +154,8 @@ def _core_fit(data: MaterialData, base: HystereticFriction, name: str):
         if len(wave) < 2:
             raise _too_few(data, "wave", len(wave), ["beta_star", "kappa"])
         law, report = fit_wave_speeds(law, wave.zeta, wave.h, wave.speed, beta_star_range=bs_range)
+        if shape_fit is not None:
+            report = _propagate_shape_uncertainty(law, wave, report, *shape_fit)
         est.update(_estimates_from(report, ("kappa",)))
         if bs_range is not None:  # the failure points exclude beta* outside their interval
             e = est["beta_star"]
@@ -174,6 +179,40 @@ def _core_fit(data: MaterialData, base: HystereticFriction, name: str):
         est["kappa"] = _fixed("kappa", law.kappa, f"not fitted (from base law {base.name})")
     order = ("zeta1", "zeta2", "zeta3", "L", "beta", "beta_star", "kappa")
     return law, {k: est[k] for k in order}, notes, failure
+
+
+def _propagate_shape_uncertainty(law, wave, report: FitReport, names, shape_cov) -> FitReport:
+    """Add to the (β*, ln κ) covariance the part carried over from the fitted ζ's and 𝓛 (linearised).
+
+    With J = ∂r/∂(β*, ln κ) and G = ∂r/∂θ of the wave residuals r (θ = the h_stop/h_start
+    parameters in their fitted coordinates: radians and ln 𝓛), the optimum moves by
+    A δθ, A = −(JᵀJ)⁻¹JᵀG, so Σ = Σ_wave + A Σ_θ Aᵀ.
+    """
+    if not np.all(np.isfinite(shape_cov)) or not np.all(np.isfinite(report.covariance)):
+        return report
+    zeta, h0 = wave.zeta, wave.h
+    base_speed = model_wave_speeds(law, zeta, h0)
+    step = 1e-6
+
+    def column(changed) -> np.ndarray:
+        try:
+            return (model_wave_speeds(changed, zeta, h0) - base_speed) / step
+        except Exception:  # noqa: BLE001 - a perturbation leaving the law's domain: no propagation
+            return np.full(base_speed.shape, np.nan)
+
+    J = np.column_stack([column(law.replace(beta_star=law.beta_star + step)),
+                         column(law.replace(kappa=law.kappa * math.exp(step)))])
+    G = np.column_stack([column(law.replace(L=law.L * math.exp(step))) if n == "L"
+                         else column(law.replace(**{n: getattr(law, n) + step})) for n in names])
+    if not (np.all(np.isfinite(J)) and np.all(np.isfinite(G))):
+        return report
+    A = -np.linalg.pinv(J) @ G
+    cov = report.covariance + A @ shape_cov @ A.T
+    se = np.sqrt(np.clip(np.diag(cov), 0.0, None))
+    return FitReport(parameters=report.parameters,
+                     standard_errors={"beta_star": float(se[0]), "kappa": report.parameters["kappa"] * float(se[1])},
+                     residual_norm=report.residual_norm, n_data=report.n_data, covariance=cov,
+                     success=report.success, message=report.message + "; includes the h_stop/h_start uncertainty")
 
 
 def residual_table(law: HystereticFriction, data: MaterialData) -> list[dict[str, object]]:

@@ -87,15 +87,31 @@ def critical_froude_any(law, tan_zeta: float, h: float) -> float:
 def dynamic_froude_any(law, tan_zeta: float, h: float, above: float) -> float:
     """Fr of the steady uniform flow of thickness h: the root of S(h, Fr) = 0 above ``above`` where S turns negative.
 
-    NaN if S stays non-negative (no steady uniform flow: the flow accelerates, ζ ≥ ζ2 for the preset).
+    The search starts at β* (or, for a law without one, at the critical Froude number of h, above
+    which S > 0) and looks for the first Fr where S turns negative again.  NaN if S stays
+    non-negative (no steady uniform flow: the flow accelerates, ζ ≥ ζ2 for the preset).
     """
-    start = max(above, _beta_star(law) or 0.0, 1e-12)
+    beta_star = _beta_star(law)
+    if beta_star is None:
+        fr_c = critical_froude_any(law, tan_zeta, h)
+        if not math.isfinite(fr_c):
+            return math.nan
+        start = max(above, fr_c, 1e-300)
+    else:
+        start = max(above, beta_star)
     grid = start * np.logspace(0.0, 8.0, 400)
     s = _net(law, tan_zeta, np.full(grid.shape, h), grid)
-    down = np.flatnonzero(s < 0.0)
+    positive = np.flatnonzero(s > 0.0)
+    if beta_star is not None and s[0] >= 0.0:
+        first = 0
+    elif positive.size:
+        first = int(positive[0])
+    else:
+        return float(grid[0]) if s[0] == 0.0 else math.nan
+    down = np.flatnonzero(s[first:] < 0.0)
     if down.size == 0:
         return math.nan
-    i = int(down[0])
+    i = first + int(down[0])
     if i == 0:
         return float(grid[0])
     return float(brentq(lambda fr: _scalar_net(law, tan_zeta, h, fr), float(grid[i - 1]), float(grid[i]),

@@ -10,6 +10,10 @@ Example (every key optional; these are the defaults, the paper's fig. 7)::
     # kappa = 1.0                   # override κ of (3.7)
     # beta_star = 0.19              # override β*
     # coulomb_angle_deg = 25.0      # with friction = "coulomb"
+    # file = "my_grains.toml"       # a material file (relative to this config)
+    # or the material itself (all of zeta1_deg, zeta2_deg, zeta3_deg, L_mm, beta, beta_star;
+    # kappa optional), as in a material file, see retrogressive.io.material:
+    # zeta1_deg = 21.16
 
     [layer]
     h0_mm = 1.0
@@ -57,7 +61,8 @@ from ..units import slope_angle_from_degrees
 SCHEMA: dict[str, dict[str, type | tuple[type, ...]]] = {
     "slope": {"angle_deg": (int, float)},
     "material": {"name": str, "friction": str, "kappa": (int, float), "beta_star": (int, float),
-                 "coulomb_angle_deg": (int, float)},
+                 "coulomb_angle_deg": (int, float), "file": str, "zeta1_deg": (int, float), "zeta2_deg": (int, float),
+                 "zeta3_deg": (int, float), "L_mm": (int, float), "beta": (int, float), "source": str},
     "layer": {"h0_mm": (int, float), "end_mm": (int, float)},
     "perturbation": {"kind": str, "position_mm": (int, float), "width_mm": (int, float),
                      "amplitude": (int, float), "amplitude_mm": (int, float)},
@@ -157,7 +162,27 @@ def parse_config(data: dict[str, Any], *, source: str = "config"):
     base = FailureCase()
     try:
         friction_kind = get("material", "friction", "hysteretic")
-        if friction_kind == "hysteretic":
+        table = data.get("material", {})
+        own_keys = [k for k in ("zeta1_deg", "zeta2_deg", "zeta3_deg", "L_mm", "beta") if k in table]
+        if friction_kind == "hysteretic" and own_keys:
+            # a material of one's own, given in full in the config (validated as a material file)
+            from .material import material_from_table
+
+            law = material_from_table({k: v for k, v in table.items() if k not in ("friction", "file")},
+                                      source=source, default_name="config_material")
+        elif friction_kind == "hysteretic" and get("material", "file") is not None:
+            from pathlib import Path as _Path
+
+            from .material import load_material
+
+            target = _Path(get("material", "file"))
+            if not target.is_absolute() and source not in ("config",):
+                target = _Path(source).parent / target
+            law = load_material(target)
+            overrides = {k: get("material", k) for k in ("kappa", "beta_star") if get("material", k) is not None}
+            if overrides:
+                law = law.replace(**{k: float(v) for k, v in overrides.items()})
+        elif friction_kind == "hysteretic":
             law = material(get("material", "name", "glass_ballotini_2019"))
             overrides = {k: get("material", k) for k in ("kappa", "beta_star") if get("material", k) is not None}
             if overrides:
