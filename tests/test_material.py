@@ -358,9 +358,18 @@ def test_bootstrap_agrees_with_covariance():
 def test_bad_data_exits_2_naming_row_and_column(tmp_path, text, message):
     path = tmp_path / "data.csv"
     path.write_text(text)
+    result = CliRunner().invoke(cli, ["fit", str(path)])  # through the group's error handling
+    stderr = getattr(result, "stderr", result.output)
+    assert result.exit_code == 2, (result.output, result.exception)
+    assert message in stderr and "Traceback" not in stderr, stderr
+
+
+def test_bad_data_in_a_real_process(tmp_path):
+    path = tmp_path / "data.csv"
+    path.write_text("kind,angle_deg,h_mm,speed_cm_s,observed\nstop,25,-1,,\n")
     result = run_cli("fit", path)
-    assert result.returncode == 2, result.stderr
-    assert message in result.stderr and "Traceback" not in result.stderr, result.stderr
+    assert result.returncode == 2 and "row 2, column h_mm: -1 is negative" in result.stderr, result.stderr
+    assert "Traceback" not in result.stderr
 
 
 def test_fit_command_writes_material_and_figures(tmp_path):
@@ -378,6 +387,7 @@ def test_fit_command_writes_material_and_figures(tmp_path):
     assert len(payload["residuals"]) == len(data)
 
 
+@pytest.mark.slow
 def test_reproduce_for_a_material_with_data(tmp_path):
     data = synthetic(5, n=10, waves=4, failures=20)
     csv = tmp_path / "grains.csv"
