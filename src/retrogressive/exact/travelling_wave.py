@@ -61,7 +61,10 @@ def law_parameters(law: HystereticFriction) -> tuple[float, ...]:
     """
     from ..errors import ArgumentTypeError
     from ..friction.custom import overridden_methods
+    from ..friction.simple import CoulombFriction, NoFriction
 
+    if isinstance(law, (CoulombFriction, NoFriction)) and not overridden_methods(law):
+        bounds.require_wave_law(law)  # the built-in laws without hysteresis have no wave: say which do
     if not isinstance(law, HystereticFriction) or overridden_methods(law):
         raise ArgumentTypeError(
             f"the closed forms (5.10) and (5.16) hold for the built-in law (3.6)-(3.8) only; friction law "
@@ -188,7 +191,10 @@ def solve_wave(law: HystereticFriction, zeta: float, h0: float) -> WaveSolution:
         ``h0`` outside [h0_min(ζ), h0_max(ζ)) (5.18)–(5.19); the exception carries both bounds.
     """
     from ..friction.custom import overridden_methods
+    from ..friction.simple import CoulombFriction, NoFriction
 
+    if isinstance(law, (CoulombFriction, NoFriction)) and not overridden_methods(law):
+        bounds.require_wave_law(law)  # the built-in laws without hysteresis have no wave: say which do
     if not isinstance(law, HystereticFriction) or overridden_methods(law):
         # A law of one's own: the general critical-point solution of its own mu (root finding).
         from .general_wave import solve_wave_any
