@@ -4,7 +4,8 @@ Russell, Johnson, Edwards, Viroulet, Rocha & Gray (2019), "Retrogressive failure
 granular layer on an inclined plane", J. Fluid Mech. 869, 313–340, doi:10.1017/jfm.2019.215.
 
 Layout:
-    friction/   the friction law (3.6)–(3.8), simple laws, presets, fitting
+    friction/   the friction law (3.6)–(3.8), simple laws, presets, laws of one's own (custom.py)
+    fitting.py, fitting_data.py, material_fit.py   fitting a material to measured points (CSV)
     exact/      the exact travelling wave (§5), existence bounds, speed maps, classical solutions
     solver/     the well-balanced Kurganov–Tadmor scheme (§4) and its callbacks
     io/         configs (TOML) and self-describing netCDF output
@@ -27,7 +28,12 @@ from .errors import ConfigError, DomainError, ExistenceError, RetrogressiveError
 
 _LAZY = {name: "friction" for name in (
     "CoulombFriction", "HystereticFriction", "NoFriction", "glass_ballotini_2019", "material", "pouliquen_forterre_2002",
+    "CallableFriction",
 )}
+_LAZY.update({name: "io.material" for name in ("load_material", "resolve_material", "write_material")})
+_LAZY.update({"fit_material": "material_fit", "load_material_data": "fitting_data",
+              "fit_stop_start": "fitting", "fit_stop_only": "fitting", "fit_wave_speeds": "fitting",
+              "failure_interval": "fitting"})
 """Imported on first use (PEP 562), so that ``import retrogressive`` is light and the CLI can catch
 Ctrl-C while the heavy modules (numpy, numba, xarray) load."""
 
@@ -45,5 +51,6 @@ def __getattr__(name: str):
 __all__ = [
     "__version__", "RetrogressiveError", "DomainError", "ExistenceError", "ConfigError", "SimulationBlowUp",
     "HystereticFriction", "CoulombFriction", "NoFriction", "glass_ballotini_2019", "pouliquen_forterre_2002",
-    "material",
+    "material", "CallableFriction", "load_material", "resolve_material", "write_material", "fit_material",
+    "load_material_data", "fit_stop_start", "fit_stop_only", "fit_wave_speeds", "failure_interval",
 ]

@@ -97,7 +97,7 @@ def make(out_dir: Path, *, data_dir: Path | None = None, quick: bool = False, fo
             ax.plot(zs_line, lower, color="black", ls=(0, (1, 1.5)), lw=1.3, label=r"$h_0^{min}$")
             ax.plot(zs_line, np.where(np.isfinite(upper), upper, np.nan), color=GREEN, lw=1.3,
                     label=r"$h_0^{max}=h_{start}$")
-            ax.set_xlim(*angle_range)
+            ax.set_xlim(angle_range[0], angle_range[1] - (0.0 if paper else 0.01))  # no clash of the panels' end ticks
             ax.set_ylim(0.0, h0_top)
             ax.xaxis.set_major_locator(MultipleLocator(2))
             ax.xaxis.set_minor_locator(MultipleLocator(0.5))

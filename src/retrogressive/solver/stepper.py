@@ -126,10 +126,12 @@ class SimulationResult:
 def check_backend_supports(backend: str, law) -> None:
     """Raise ConfigError if ``backend`` cannot run ``law`` exactly (a numba backend and a law of one's own)."""
     if backend != "numpy" and compiled_kernel_spec(law) is None:
+        overrides = overridden_methods(law)
+        why = ("is not one of them" if overrides == ["(not a package law class)"]
+               else f"overrides {', '.join(overrides)}")
         raise ConfigError(
             f"backend {backend!r} compiles only the package's own friction laws; friction law {law_label(law)} "
-            f"overrides {', '.join(overridden_methods(law))}; use backend = 'numpy', which evaluates the law's "
-            f"own mu(h, Fr) and mu_start(h)")
+            f"{why}; use backend = 'numpy', which evaluates the law's own mu(h, Fr) and mu_start(h)")
 
 
 def _kernels(backend: str, law=None):
