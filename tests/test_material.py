@@ -400,3 +400,15 @@ def test_reproduce_for_a_material_with_data(tmp_path):
     assert report["material"] == "truth"
     assert sorted(report["figures"]) == ["fig06", "fig09", "fig10", "fig11", "fig12", "fig13"]
     assert "for the material <i>truth</i>" in (out / "report.html").read_text()
+
+
+def test_simulate_command_runs_an_own_law_on_numpy(tmp_path):
+    out = tmp_path / "exp.nc"
+    result = run_cli("simulate", "--material", EXAMPLE_LAW, "--cells", "200", "--t-end", "0.01", "--out", out, "--json")
+    assert result.returncode == 0, result.stderr
+    assert "runs on the numpy backend" in result.stderr
+    from retrogressive.io import open_simulation
+
+    ds = open_simulation(out)
+    assert ds.attrs["backend"] == "numpy" and ds.attrs["friction_overrides"] == "mu_intermediate"
+    assert ds.attrs["friction_law"] == "exp-intermediate"
