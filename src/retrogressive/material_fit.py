@@ -157,10 +157,8 @@ def _core_fit(data: MaterialData, base: HystereticFriction, name: str):
         if shape_fit is not None:
             report = _propagate_shape_uncertainty(law, wave, report, *shape_fit)
         est.update(_estimates_from(report, ("kappa",)))
-        if bs_range is not None:  # the failure points exclude beta* outside their interval
-            e = est["beta_star"]
-            est["beta_star"] = Estimate(**{**e.__dict__, "ci_low": max(e.ci_low, bs_range[0]),
-                                           "ci_high": min(e.ci_high, bs_range[1])})
+        # The 95 % interval of beta* is NOT clipped to the failure interval: that interval is computed
+        # with the fitted zeta's and L, themselves uncertain (clipping measured 72 % coverage over 40 sets).
         none = wave.rows[model_wave_speeds(law, wave.zeta, wave.h) == 0.0]
         if none.size:
             notes.append(f"the fitted law predicts no wave (speed 0, outside (5.18)-(5.19)) at the wave point(s) of "
