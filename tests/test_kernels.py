@@ -1,6 +1,7 @@
 """The compiled kernels agree with their plain-numpy twins to 1e-12."""
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -9,9 +10,20 @@ from retrogressive.friction import CoulombFriction, NoFriction, glass_ballotini_
 from retrogressive.solver import Boundary, Grid, InflowState, Problem, SolverOptions, initial_layer, simulate
 
 
-def _both(problem, h, u, t_end):
-    a = simulate(problem, h_init=h, u_init=u, t_end=t_end, options=SolverOptions(backend="numba"))
-    b = simulate(problem, h_init=h, u_init=u, t_end=t_end, options=SolverOptions(backend="numpy"))
+# Every scheme and reconstruction offered, at both ends of the θ range.
+CONFIGS = {
+    "paper": SolverOptions.paper(),
+    "kt-primitive-theta2": SolverOptions(scheme="kt", reconstruction="primitive", limiter_theta=2.0, cfl=0.5),
+    "cu-primitive-theta1": SolverOptions(scheme="central-upwind", reconstruction="primitive", limiter_theta=1.0),
+    "cu-primitive-theta1.5": SolverOptions(scheme="central-upwind", reconstruction="primitive", limiter_theta=1.5),
+    "cu-conservative": SolverOptions(scheme="central-upwind", reconstruction="conservative", limiter_theta=1.0),
+    "default": SolverOptions(),
+}
+
+
+def _both(problem, h, u, t_end, options=SolverOptions()):
+    a = simulate(problem, h_init=h, u_init=u, t_end=t_end, options=replace(options, backend="numba"))
+    b = simulate(problem, h_init=h, u_init=u, t_end=t_end, options=replace(options, backend="numpy"))
     return a, b
 
 
@@ -24,14 +36,15 @@ CASES = {
 }
 
 
+@pytest.mark.parametrize("config", list(CONFIGS))
 @pytest.mark.parametrize("name", list(CASES))
 @pytest.mark.parametrize("right", [Boundary.OUTFLOW, Boundary.CLOSED])
-def test_twin_agreement_failure_case(name, right):
+def test_twin_agreement_failure_case(name, right, config):
     spec = CASES[name]
     grid = Grid(x_min=0.0, x_max=0.04, cells=160)
     problem = Problem(grid=grid, zeta=math.radians(spec["zeta"]), friction=spec["friction"], right=right)
     h, u = initial_layer(grid, h0=1e-3, layer_end=0.025)
-    a, b = _both(problem, h, u, 0.05)
+    a, b = _both(problem, h, u, 0.05, CONFIGS[config])
     assert a.steps == b.steps > 20
     scale = np.abs(a.h).max()
     assert np.abs(a.h - b.h).max() <= 1e-12 * scale
@@ -39,24 +52,26 @@ def test_twin_agreement_failure_case(name, right):
     assert np.any(a.u != 0)
 
 
-def test_twin_agreement_periodic_and_inflow():
+@pytest.mark.parametrize("config", list(CONFIGS))
+def test_twin_agreement_periodic_and_inflow(config):
     grid = Grid(x_min=0.0, x_max=1.0, cells=100)
     x = grid.centres
     h = 1.0 + 0.2 * np.sin(2 * np.pi * x)
     u = 0.3 * np.cos(2 * np.pi * x)
     periodic = Problem(grid=grid, zeta=0.0, friction=NoFriction(), left=Boundary.PERIODIC, right=Boundary.PERIODIC)
-    a, b = _both(periodic, h, u, 0.2)
+    a, b = _both(periodic, h, u, 0.2, CONFIGS[config])
     assert np.abs(a.h - b.h).max() <= 1e-12 and np.abs(a.u - b.u).max() <= 1e-12
     inflow = Problem(grid=grid, zeta=math.radians(30.0), friction=CoulombFriction.from_degrees(25.0),
                      left=Boundary.INFLOW, inflow_left=InflowState(h=0.05, u=1.0))
-    a, b = _both(inflow, np.zeros(100), np.zeros(100), 0.3)
+    a, b = _both(inflow, np.zeros(100), np.zeros(100), 0.3, CONFIGS[config])
     assert a.h.max() > 0
     assert np.abs(a.h - b.h).max() <= 1e-12 * a.h.max() and np.abs(a.u - b.u).max() <= 1e-12 * np.abs(a.u).max()
 
 
+@pytest.mark.parametrize("config", ["paper", "kt-primitive-theta2", "cu-primitive-theta1.5"])
 @pytest.mark.parametrize("kappa", [1.0, 0.01])
 @pytest.mark.parametrize("left,right", [(Boundary.CLOSED, Boundary.OUTFLOW), (Boundary.PERIODIC, Boundary.PERIODIC)])
-def test_parallel_kernel_matches_numpy_twin(left, right, kappa):
+def test_parallel_kernel_matches_numpy_twin(left, right, kappa, config):
     grid = Grid(x_min=0.0, x_max=0.04, cells=300)
     law = glass_ballotini_2019().replace(kappa=kappa)
     problem = Problem(grid=grid, zeta=math.radians(27.5), friction=law, left=left, right=right)
@@ -65,8 +80,9 @@ def test_parallel_kernel_matches_numpy_twin(left, right, kappa):
         h, u = 1e-3 * (1.0 + 0.3 * np.sin(2 * np.pi * x / 0.04)), np.zeros(300)
     else:
         h, u = initial_layer(grid, h0=1e-3, layer_end=0.025)
-    a = simulate(problem, h_init=h, u_init=u, t_end=0.05, options=SolverOptions(backend="numba-parallel"))
-    b = simulate(problem, h_init=h, u_init=u, t_end=0.05, options=SolverOptions(backend="numpy"))
+    options = CONFIGS[config]
+    a = simulate(problem, h_init=h, u_init=u, t_end=0.05, options=replace(options, backend="numba-parallel"))
+    b = simulate(problem, h_init=h, u_init=u, t_end=0.05, options=replace(options, backend="numpy"))
     assert a.steps == b.steps > 20
     assert np.abs(a.h - b.h).max() <= 1e-12 * np.abs(a.h).max()
     assert np.abs(a.u - b.u).max() <= 1e-12 * max(np.abs(a.u).max(), 1e-3)

@@ -1,4 +1,4 @@
-"""Compiled (Numba) Kurganov–Tadmor kernels, fused loop by loop; twin of :mod:`.kernels_numpy`.
+"""Compiled (Numba) central-scheme kernels (Kurganov–Tadmor or central-upwind), fused loop by loop; twin of :mod:`.kernels_numpy`.
 
 The functions are module-level and take plain arrays and floats, so ``cache=True`` stores the
 machine code on disk and a second process starts without recompiling.  The arithmetic follows
@@ -12,7 +12,8 @@ import math
 import numba as nb
 
 from .kernels_numpy import (
-    CFL, CLOSED, COULOMB, DX, EPS, G_COS, G_SIN, INFLOW, LAW, NO_FRICTION, OUTFLOW, P0, RELEASE, THETA,
+    CFL, CLOSED, COULOMB, DX, EPS, G_COS, G_SIN, INFLOW, KT, LAW, NO_FRICTION, OUTFLOW, P0, PRIMITIVE, RECON,
+    RELEASE, SCHEME, THETA,
 )
 
 _JIT = dict(cache=True, nogil=True, error_model="numpy", boundscheck=False)
@@ -130,14 +131,47 @@ def law_constants(params):
 
 
 @nb.njit(inline="always", **_JIT)
-def face_flux(h_l, m_l, h_r, m_r, g_cos, eps):
-    """KT flux at one face from its two reconstructed states (Kurganov & Tadmor 2000, eq. 4.6)."""
+def face_flux(h_l, m_l, h_r, m_r, g_cos, eps, scheme):
+    """Flux at one face from its two reconstructed states: KT (Kurganov & Tadmor 2000, eq. 4.6) or
+    central-upwind (Kurganov, Noelle & Petrova 2001); see :func:`.kernels_numpy.numerical_flux`."""
     u_l, m_l = _velocity(h_l, m_l, eps)
     u_r, m_r = _velocity(h_r, m_r, eps)
-    a = max(abs(u_l) + math.sqrt(g_cos * h_l), abs(u_r) + math.sqrt(g_cos * h_r))
-    flux_h = 0.5 * (m_l + m_r) - 0.5 * a * (h_r - h_l)
-    flux_m = 0.5 * ((m_l * u_l + 0.5 * g_cos * h_l * h_l) + (m_r * u_r + 0.5 * g_cos * h_r * h_r)) - 0.5 * a * (m_r - m_l)
-    return flux_h, flux_m, a
+    c_l = math.sqrt(g_cos * h_l)
+    c_r = math.sqrt(g_cos * h_r)
+    f_l = m_l * u_l + 0.5 * g_cos * h_l * h_l
+    f_r = m_r * u_r + 0.5 * g_cos * h_r * h_r
+    if scheme == KT:
+        a = max(abs(u_l) + c_l, abs(u_r) + c_r)
+        flux_h = 0.5 * (m_l + m_r) - 0.5 * a * (h_r - h_l)
+        flux_m = 0.5 * (f_l + f_r) - 0.5 * a * (m_r - m_l)
+        return flux_h, flux_m, a
+    a_plus = max(max(u_l + c_l, u_r + c_r), 0.0)
+    a_minus = min(min(u_l - c_l, u_r - c_r), 0.0)
+    span = a_plus - a_minus
+    if not span > 0.0:
+        return 0.0, 0.0, 0.0
+    inv = 1.0 / span
+    prod = a_plus * a_minus
+    flux_h = (a_plus * m_l - a_minus * m_r + prod * (h_r - h_l)) * inv
+    flux_m = (a_plus * f_l - a_minus * f_r + prod * (m_r - m_l)) * inv
+    return flux_h, flux_m, max(a_plus, -a_minus)
+
+
+@nb.njit(inline="always", **_JIT)
+def cell_variable(h, m, eps, recon):
+    """The variable reconstructed besides h: hū (conservative) or the desingularised ū (primitive)."""
+    if recon == PRIMITIVE:
+        u, _ = _velocity(h, m, eps)
+        return u
+    return m
+
+
+@nb.njit(inline="always", **_JIT)
+def face_momentum(h, q, recon):
+    """Face momentum from the reconstructed h and q: q itself, or h ū recomputed (primitive)."""
+    if recon == PRIMITIVE:
+        return h * q
+    return q
 
 
 @nb.njit(inline="always", **_JIT)
@@ -163,22 +197,30 @@ def euler_stage(hp, mp, h_out, m_out, flux_h, flux_m, hold, dt, adaptive, params
     theta = params[THETA]
     eps = params[EPS]
     law = law_constants(params)
-    # Pass A: reconstruction and KT interface fluxes (Kurganov & Tadmor 2000, eq. 4.6).
+    scheme = int(params[SCHEME])
+    recon = int(params[RECON])
+    # Pass A: reconstruction and interface fluxes; q is hū or ū (see cell_variable).
     amax = 0.0
+    q0 = cell_variable(hp[0], mp[0], eps, recon)
+    q1 = cell_variable(hp[1], mp[1], eps, recon)
+    q2 = cell_variable(hp[2], mp[2], eps, recon)
     sh_left = _limited_slope(hp[0], hp[1], hp[2], theta)
-    sm_left = _limited_slope(mp[0], mp[1], mp[2], theta)
+    sq_left = _limited_slope(q0, q1, q2, theta)
     for k in range(n + 1):
         p = k + 1
+        q3 = cell_variable(hp[p + 2], mp[p + 2], eps, recon)
         sh_right = _limited_slope(hp[p], hp[p + 1], hp[p + 2], theta)
-        sm_right = _limited_slope(mp[p], mp[p + 1], mp[p + 2], theta)
+        sq_right = _limited_slope(q1, q2, q3, theta)
         h_l = hp[p] + 0.5 * sh_left
-        m_l = mp[p] + 0.5 * sm_left
         h_r = hp[p + 1] - 0.5 * sh_right
-        m_r = mp[p + 1] - 0.5 * sm_right
-        flux_h[k], flux_m[k], a = face_flux(h_l, m_l, h_r, m_r, g_cos, eps)
+        m_l = face_momentum(h_l, q1 + 0.5 * sq_left, recon)
+        m_r = face_momentum(h_r, q2 - 0.5 * sq_right, recon)
+        flux_h[k], flux_m[k], a = face_flux(h_l, m_l, h_r, m_r, g_cos, eps, scheme)
         amax = max(amax, a)
         sh_left = sh_right
-        sm_left = sm_right
+        sq_left = sq_right
+        q1 = q2
+        q2 = q3
     if adaptive and amax > 0.0:
         dt = min(dt, params[CFL] * params[DX] / amax)
     inv_dx = 1.0 / params[DX]

@@ -8,15 +8,18 @@ grids; see docs/performance.md for the measured speed-up.  Select it with
 
 Numba keys the on-disk cache of this module on this file alone, not on the inlined functions it
 imports from :mod:`.kernels_numba`: when those change, change this file too, or its cached code
-goes stale (parameter layout: :mod:`.kernels_numpy`, with the release slot since 0.2).
+goes stale (parameter layout: :mod:`.kernels_numpy`, with the release slot since 0.2 and the scheme and
+reconstruction slots since 0.3).
 """
 
 from __future__ import annotations
 
 import numba as nb
 
-from .kernels_numba import _boundary_flux, _limited_slope, cell_momentum, face_flux, fill_ghosts, law_constants
-from .kernels_numpy import CFL, DX, EPS, G_COS, G_SIN, THETA
+from .kernels_numba import (
+    _boundary_flux, _limited_slope, cell_momentum, cell_variable, face_flux, face_momentum, fill_ghosts, law_constants,
+)
+from .kernels_numpy import CFL, DX, EPS, G_COS, G_SIN, RECON, SCHEME, THETA
 
 _SERIAL = dict(cache=True, nogil=True, error_model="numpy", boundscheck=False)
 _JIT = dict(_SERIAL, parallel=True)
@@ -32,17 +35,23 @@ def euler_stage(hp, mp, h_out, m_out, flux_h, flux_m, speed, hold, dt, adaptive,
     theta = params[THETA]
     eps = params[EPS]
     law = law_constants(params)
+    scheme = int(params[SCHEME])
+    recon = int(params[RECON])
     for k in nb.prange(n + 1):
         p = k + 1
+        q0 = cell_variable(hp[p - 1], mp[p - 1], eps, recon)
+        q1 = cell_variable(hp[p], mp[p], eps, recon)
+        q2 = cell_variable(hp[p + 1], mp[p + 1], eps, recon)
+        q3 = cell_variable(hp[p + 2], mp[p + 2], eps, recon)
         sh_left = _limited_slope(hp[p - 1], hp[p], hp[p + 1], theta)
-        sm_left = _limited_slope(mp[p - 1], mp[p], mp[p + 1], theta)
+        sq_left = _limited_slope(q0, q1, q2, theta)
         sh_right = _limited_slope(hp[p], hp[p + 1], hp[p + 2], theta)
-        sm_right = _limited_slope(mp[p], mp[p + 1], mp[p + 2], theta)
+        sq_right = _limited_slope(q1, q2, q3, theta)
         h_l = hp[p] + 0.5 * sh_left
-        m_l = mp[p] + 0.5 * sm_left
         h_r = hp[p + 1] - 0.5 * sh_right
-        m_r = mp[p + 1] - 0.5 * sm_right
-        flux_h[k], flux_m[k], speed[k] = face_flux(h_l, m_l, h_r, m_r, g_cos, eps)
+        m_l = face_momentum(h_l, q1 + 0.5 * sq_left, recon)
+        m_r = face_momentum(h_r, q2 - 0.5 * sq_right, recon)
+        flux_h[k], flux_m[k], speed[k] = face_flux(h_l, m_l, h_r, m_r, g_cos, eps, scheme)
     if adaptive:
         amax = speed.max()
         if amax > 0.0:

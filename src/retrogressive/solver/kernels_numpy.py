@@ -4,7 +4,9 @@ Both implement the same arithmetic in the same order; ``tests/test_kernels.py`` 
 they agree to 1e-12.  See :mod:`retrogressive.solver` for the scheme.
 
 Layout: padded arrays hold two ghost cells at each end, ``hp[2:N+2]`` are the N cells.
-``params`` = [g_cos, g_sin, dx, cfl, theta, eps, release, law, p0..p6] (see :func:`pack_params`);
+``params`` = [g_cos, g_sin, dx, cfl, theta, eps, release, law, scheme, reconstruction, p0..p6]
+(see :func:`pack_params`); scheme 0 = Kurganov–Tadmor, 1 = central-upwind; reconstruction
+0 = conservative (h, hū), 1 = primitive (h, ū);
 ``release`` = C·√Δx, so that the release Froude scale of a cell is Fr_ε = release/√h (see
 :func:`intermediate_weight`).
 ``codes`` = [left boundary, right boundary]; ``inflow`` = [h_left, u_left, h_right, u_right].
@@ -15,8 +17,10 @@ from __future__ import annotations
 import numpy as np
 
 # Parameter slots.
-G_COS, G_SIN, DX, CFL, THETA, EPS, RELEASE, LAW = range(8)
-P0 = 8
+G_COS, G_SIN, DX, CFL, THETA, EPS, RELEASE, LAW, SCHEME, RECON = range(10)
+P0 = 10
+KT, CENTRAL_UPWIND = 0, 1
+CONSERVATIVE, PRIMITIVE = 0, 1
 CLOSED, OUTFLOW, INFLOW, PERIODIC = 0, 1, 2, 3
 NO_FRICTION, COULOMB, HYSTERETIC = 0, 1, 2
 
@@ -115,22 +119,64 @@ def friction_coefficient(h, m, params):
     return np.where(m == 0.0, mu_start, mu)
 
 
-def interface_fluxes(hp, mp, params):
-    """KT fluxes at the N+1 interfaces and the local speeds a_{j+1/2} (Kurganov & Tadmor 2000, eq. 4.6)."""
-    g_cos, theta, eps = params[G_COS], params[THETA], params[EPS]
+def face_states(hp, mp, params):
+    """Reconstructed (h, hū) on the left and right of the N+1 interfaces.
+
+    Conservative: h and hū limited separately.  Primitive: h and the desingularised velocity ū
+    limited, the face momentum h ū recomputed from them, so that a face whose h goes to zero at
+    a dry front carries no momentum and its velocity stays within its neighbours' (any θ <= 2).
+    """
+    theta, eps = params[THETA], params[EPS]
     sh = _slopes(hp, theta)  # cells 1..N+2
-    sm = _slopes(mp, theta)
     # Interface k (k = 0..N) lies between padded cells k+1 (left) and k+2 (right).
     h_l = hp[1:-2] + 0.5 * sh[:-1]
-    m_l = mp[1:-2] + 0.5 * sm[:-1]
     h_r = hp[2:-1] - 0.5 * sh[1:]
+    if int(params[RECON]) == PRIMITIVE:
+        up, _ = _velocity(hp, mp, eps)
+        su = _slopes(up, theta)
+        u_l = up[1:-2] + 0.5 * su[:-1]
+        u_r = up[2:-1] - 0.5 * su[1:]
+        return h_l, h_l * u_l, h_r, h_r * u_r
+    sm = _slopes(mp, theta)
+    m_l = mp[1:-2] + 0.5 * sm[:-1]
     m_r = mp[2:-1] - 0.5 * sm[1:]
+    return h_l, m_l, h_r, m_r
+
+
+def numerical_flux(h_l, m_l, h_r, m_r, g_cos, eps, scheme):
+    """Fluxes and local speed at faces from their two reconstructed states.
+
+    KT (Kurganov & Tadmor 2000, eq. 4.6): H = ½(f⁻ + f⁺) − ½a(q⁺ − q⁻), a = max |λ|.
+    Central-upwind (Kurganov, Noelle & Petrova 2001, eq. 3.7; Kurganov & Petrova 2007, eq. 2.11):
+    H = (a⁺f⁻ − a⁻f⁺ + a⁺a⁻(q⁺ − q⁻))/(a⁺ − a⁻) with the one-sided speeds
+    a⁺ = max(λ_max⁻, λ_max⁺, 0), a⁻ = min(λ_min⁻, λ_min⁺, 0); the speed returned is max(a⁺, −a⁻).
+    """
     u_l, m_l = _velocity(h_l, m_l, eps)
     u_r, m_r = _velocity(h_r, m_r, eps)
-    a = np.maximum(np.abs(u_l) + np.sqrt(g_cos * h_l), np.abs(u_r) + np.sqrt(g_cos * h_r))
-    flux_h = 0.5 * (m_l + m_r) - 0.5 * a * (h_r - h_l)
-    flux_m = 0.5 * ((m_l * u_l + 0.5 * g_cos * h_l * h_l) + (m_r * u_r + 0.5 * g_cos * h_r * h_r)) - 0.5 * a * (m_r - m_l)
-    return flux_h, flux_m, a
+    c_l = np.sqrt(g_cos * h_l)
+    c_r = np.sqrt(g_cos * h_r)
+    f_l = m_l * u_l + 0.5 * g_cos * h_l * h_l
+    f_r = m_r * u_r + 0.5 * g_cos * h_r * h_r
+    if scheme == KT:
+        a = np.maximum(np.abs(u_l) + c_l, np.abs(u_r) + c_r)
+        flux_h = 0.5 * (m_l + m_r) - 0.5 * a * (h_r - h_l)
+        flux_m = 0.5 * (f_l + f_r) - 0.5 * a * (m_r - m_l)
+        return flux_h, flux_m, a
+    a_plus = np.maximum(np.maximum(u_l + c_l, u_r + c_r), 0.0)
+    a_minus = np.minimum(np.minimum(u_l - c_l, u_r - c_r), 0.0)
+    span = a_plus - a_minus
+    moving = span > 0.0
+    inv = 1.0 / np.where(moving, span, 1.0)
+    prod = a_plus * a_minus
+    flux_h = np.where(moving, (a_plus * m_l - a_minus * m_r + prod * (h_r - h_l)) * inv, 0.0)
+    flux_m = np.where(moving, (a_plus * f_l - a_minus * f_r + prod * (m_r - m_l)) * inv, 0.0)
+    return flux_h, flux_m, np.maximum(a_plus, -a_minus)
+
+
+def interface_fluxes(hp, mp, params):
+    """Fluxes at the N+1 interfaces and their local speeds, for the scheme and reconstruction chosen."""
+    h_l, m_l, h_r, m_r = face_states(hp, mp, params)
+    return numerical_flux(h_l, m_l, h_r, m_r, params[G_COS], params[EPS], int(params[SCHEME]))
 
 
 def euler_stage(hp, mp, h_out, m_out, dt, adaptive, params, codes, inflow):

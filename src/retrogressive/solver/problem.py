@@ -156,16 +156,30 @@ class Problem:
 
 
 BACKENDS = ("numba", "numba-parallel", "numpy")
+SCHEMES = ("kt", "central-upwind")
+RECONSTRUCTIONS = ("primitive", "conservative")
+# Integer codes for the compiled kernels (internal; slots in .kernels_numpy).
+SCHEME_CODES = {"kt": 0, "central-upwind": 1}
+RECONSTRUCTION_CODES = {"conservative": 0, "primitive": 1}
 
 
 @dataclass(frozen=True, kw_only=True)
 class SolverOptions:
-    """Numerical choices of the Kurganov–Tadmor scheme (documented in :mod:`retrogressive.solver`)."""
+    """Numerical choices of the central scheme (documented in :mod:`retrogressive.solver` and docs/numerics.md).
 
-    cfl: float = 0.25
-    """Courant number; the paper uses 1/4 (§4).  Positivity of h needs cfl <= 1/2."""
+    The defaults are the fastest configuration that passes every verification test (see
+    docs/performance.md); :meth:`paper` is the configuration of Russell et al. (2019, §4).
+    """
+
+    scheme: str = "central-upwind"
+    """'kt' (Kurganov & Tadmor 2000, the paper's) or 'central-upwind' (Kurganov, Noelle & Petrova 2001)."""
+    reconstruction: str = "primitive"
+    """'primitive' (h and the desingularised ū limited, face momentum h ū; safe at dry fronts for
+    every θ in [1, 2]) or 'conservative' (h and hū limited separately, the paper's; θ = 1 only)."""
+    cfl: float = 0.5
+    """Courant number, in (0, 1/2] (positivity of h needs cfl <= 1/2); the paper uses 1/4 (§4)."""
     limiter_theta: float = 1.0
-    """θ of the generalised minmod limiter, in [1, 2]; θ = 1 is classic minmod."""
+    """θ of the generalised minmod limiter, in [1, 2]; θ = 1 is classic minmod, 2 the MC limiter."""
     dry_thickness: float = 1e-9
     """Thin-layer threshold ε (m): below it the velocity is desingularised and a cell carries no momentum."""
     release_scale: float = 0.35
@@ -184,7 +198,17 @@ class SolverOptions:
         if not (0 < self.cfl <= 0.5):
             raise ConfigError(f"cfl = {self.cfl!r} must lie in (0, 0.5] (positivity of h needs cfl <= 1/2)")
         if not (1.0 <= self.limiter_theta <= 2.0):
-            raise ConfigError(f"limiter_theta = {self.limiter_theta!r} must lie in [1, 2]")
+            raise ConfigError(f"limiter_theta = {self.limiter_theta!r} must lie in [1, 2] "
+                              f"(1 = minmod, 2 = monotonised central)")
+        if self.scheme not in SCHEMES:
+            raise ConfigError(f"scheme = {self.scheme!r}; valid values are {', '.join(map(repr, SCHEMES))}")
+        if self.reconstruction not in RECONSTRUCTIONS:
+            raise ConfigError(f"reconstruction = {self.reconstruction!r}; valid values are "
+                              f"{', '.join(map(repr, RECONSTRUCTIONS))}")
+        if self.reconstruction == "conservative" and self.limiter_theta != 1.0:
+            raise ConfigError(f"limiter_theta = {self.limiter_theta!r} needs reconstruction = 'primitive': the "
+                              f"conservative reconstruction is safe at a dry front only for limiter_theta = 1 "
+                              f"(docs/numerics.md)")
         if not (math.isfinite(self.release_scale) and 0.0 <= self.release_scale <= 10.0):
             raise ConfigError(f"release_scale = {self.release_scale!r} must lie in [0, 10]")
         if not (self.dry_thickness > 0 and math.isfinite(self.dry_thickness)):
@@ -192,3 +216,17 @@ class SolverOptions:
         require_range(self.dry_thickness, name="dry_thickness", low=0.0, high=MAX_DRY_THICKNESS, unit="m")
         if self.backend not in BACKENDS:
             raise ConfigError(f"backend = {self.backend!r}; valid values are {', '.join(map(repr, BACKENDS))}")
+
+    @classmethod
+    def paper(cls, **changes) -> "SolverOptions":
+        """The configuration of Russell et al. (2019, §4): KT, conservative minmod (θ = 1), CFL 1/4."""
+        return cls(**({"scheme": "kt", "reconstruction": "conservative", "limiter_theta": 1.0, "cfl": 0.25} | changes))
+
+    @classmethod
+    def preset(cls, name: str, **changes) -> "SolverOptions":
+        """Options by name: 'paper' (:meth:`paper`) or 'default' (the class defaults)."""
+        if name == "paper":
+            return cls.paper(**changes)
+        if name == "default":
+            return cls(**changes)
+        raise ConfigError(f"scheme preset = {name!r}; valid presets are 'paper', 'default'")

@@ -21,7 +21,7 @@ from ..resources import BYTES_PER_CELL_SOLVER, require_memory
 from ..units import require_real
 from .callbacks import check_interval
 from . import kernels_numpy
-from .problem import BOUNDARY_CODES, Problem, SolverOptions
+from .problem import BOUNDARY_CODES, RECONSTRUCTION_CODES, SCHEME_CODES, Problem, SolverOptions
 
 
 class Callback(Protocol):
@@ -39,7 +39,8 @@ def pack_params(problem: Problem, options: SolverOptions) -> np.ndarray:
     code, law_params = problem.friction.kernel_spec()
     release = options.release_scale * math.sqrt(problem.grid.dx)
     head = [problem.g_cos, problem.g_sin, problem.grid.dx, options.cfl, options.limiter_theta,
-            options.dry_thickness, release, float(code)]
+            options.dry_thickness, release, float(code), float(SCHEME_CODES[options.scheme]),
+            float(RECONSTRUCTION_CODES[options.reconstruction])]
     return np.array(head + list(law_params), dtype=np.float64)
 
 
@@ -149,7 +150,7 @@ def warm_up(parallel: bool = False) -> None:
     work = [np.zeros(n + 4), np.zeros(n + 4), np.zeros(n), np.zeros(n), np.zeros(n + 1), np.zeros(n + 1)]
     work += [np.zeros(n + 1)] if parallel else []
     work += [np.zeros(n, dtype=np.bool_)]
-    params = np.array([9.0, 1.0, 1e-3, 0.25, 1.0, 1e-9, 0.01, 2.0, 0.4, 0.6, 0.45, 2e-4, 0.14, 0.19, 1.0])
+    params = np.array([9.0, 1.0, 1e-3, 0.25, 1.0, 1e-9, 0.01, 2.0, 0.0, 0.0, 0.4, 0.6, 0.45, 2e-4, 0.14, 0.19, 1.0])
     kn.advance(h, m, *work, 0.0, 1e-3, 10, params, np.array([0, 1], dtype=np.int64), np.zeros(4))
     _COMPILED.add(parallel)
 
