@@ -13,6 +13,7 @@ from retrogressive.exact.bounds import h0_max, h0_min
 from retrogressive.exact.profile import wave_profile
 from retrogressive.exact.travelling_wave import solve_wave
 from retrogressive.friction import glass_ballotini_2019
+from retrogressive.solver import SolverOptions
 from retrogressive.solver.callbacks import failure_front
 
 from conftest import FULL
@@ -45,20 +46,29 @@ def _point(name):
     return math.radians(zeta_deg), h0
 
 
-def _simulate(zeta, h0, cells, speed):
+# Every scheme offered, each at its most aggressive setting that the options allow.
+SCHEMES = {
+    "paper": SolverOptions.paper(),
+    "default": SolverOptions(),
+    "kt-primitive-theta2-cfl0.5": SolverOptions(scheme="kt", reconstruction="primitive", limiter_theta=2.0, cfl=0.5),
+}
+
+
+def _simulate(zeta, h0, cells, speed, options):
     case = FailureCase(zeta=zeta, h0=h0, friction=LAW, length=LENGTH, layer_end=LAYER_END, cells=cells,
-                       t_end=0.055 / speed, output_interval=0.005)
+                       t_end=0.055 / speed, output_interval=0.005, options=options)
     return run_case(case)
 
 
-@pytest.fixture(scope="module")
-def runs():
+@pytest.fixture(scope="module", params=list(SCHEMES))
+def runs(request):
+    options = SCHEMES[request.param]
     out = {}
     for name in POINTS:
         zeta, h0 = _point(name)
         exact = solve_wave(LAW, zeta, h0)
-        out[name] = (exact, _simulate(zeta, h0, COARSE_CELLS, exact.wave_speed),
-                     _simulate(zeta, h0, FINE_CELLS, exact.wave_speed))
+        out[name] = (exact, _simulate(zeta, h0, COARSE_CELLS, exact.wave_speed, options),
+                     _simulate(zeta, h0, FINE_CELLS, exact.wave_speed, options))
     return out
 
 
@@ -105,8 +115,9 @@ def test_profile_aligned_at_failure_point_within_2_percent_of_h0(runs, name):
 
 
 @pytest.mark.slow
-def test_fig7_case_wave_speed_is_9_1_cm_per_s():
-    case = FailureCase(cells=FINE_CELLS * 100 // 80)  # the paper's domain: 0.1 m, layer to 0.06 m
+@pytest.mark.parametrize("scheme", list(SCHEMES))
+def test_fig7_case_wave_speed_is_9_1_cm_per_s(scheme):
+    case = FailureCase(cells=FINE_CELLS * 100 // 80, options=SCHEMES[scheme])  # the paper's domain: 0.1 m, layer to 0.06 m
     result = run_case(case)
     assert result.wave.speed == pytest.approx(0.091, abs=0.0015)
     assert result.result.mass_balance_error < 1e-12

@@ -114,9 +114,8 @@ class FailureCase:
             "perturbation_width_m": self.perturbation.width,
             "perturbation_amplitude": np.nan if self.perturbation.amplitude is None else self.perturbation.amplitude,
             "velocity_profile_lambda": self.velocity_lambda,
-            "scheme": "Kurganov-Tadmor (2000) semi-discrete central scheme, MUSCL generalised-minmod, SSP-RK2 (Heun), "
-                      "well-balanced static friction (Russell et al. 2019 sec. 4)",
-            "cfl": self.options.cfl, "limiter_theta": self.options.limiter_theta,
+            "scheme": self.options.description, "scheme_name": self.options.scheme,
+            "reconstruction": self.options.reconstruction, "cfl": self.options.cfl, "limiter_theta": self.options.limiter_theta,
             "dry_thickness_m": self.options.dry_thickness, "backend": self.options.backend,
             "g_m_s2": self.problem.g,
         }

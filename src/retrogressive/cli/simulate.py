@@ -32,13 +32,25 @@ from ._common import DOMAIN_LENGTH, json_safe
 @click.option("--beta-star", type=float, default=None, help="Override β*.")
 @click.option("--backend", type=click.Choice(["numba", "numba-parallel", "numpy"]), default=None,
               help="Kernel backend [default: numba, one core].")
+@click.option("--preset", type=click.Choice(["default", "paper"]), default=None,
+              help="Numerical configuration by name: 'paper' = KT, conservative minmod, CFL 1/4 (Russell et al. "
+                   "2019, §4); 'default' = central-upwind, primitive reconstruction, θ = 2, CFL 1/2, the fastest "
+                   "that passes every verification test. --scheme, --reconstruction, --cfl, --limiter-theta "
+                   "override it.")
+@click.option("--scheme", type=click.Choice(["kt", "central-upwind"]), default=None,
+              help="Numerical flux [default: central-upwind].")
+@click.option("--reconstruction", type=click.Choice(["primitive", "conservative"]), default=None,
+              help="Variables limited: h and ū (primitive) or h and hū (conservative, θ = 1 only) [default: primitive].")
+@click.option("--cfl", type=float, default=None, help="Courant number in (0, 0.5] [default: 0.5].")
+@click.option("--limiter-theta", type=float, default=None,
+              help="θ of the generalised minmod limiter in [1, 2]: 1 = minmod, 2 = monotonised central [default: 2].")
 @click.option("--out", "out", type=click.Path(dir_okay=False), default="retrogressive-simulation.nc",
               show_default=True, help="netCDF file to write (atomically). Checked before the run; an existing file "
                                       "is replaced only if retrogressive wrote it (else give --force).")
 @click.option("--force", is_flag=True, help="Replace --out (and its .partial.nc) even if another program wrote it.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON summary (SI units) and no progress bar.")
 def simulate_command(config, angle, h0, length, layer_end, cells, t_end, perturbation, material, kappa, beta_star,
-                     backend, out, force, as_json):
+                     backend, preset, scheme, reconstruction, cfl, limiter_theta, out, force, as_json):
     """Simulate a retrogressive failure (default: the paper's fig. 7) and write a netCDF file.
 
     CONFIG is an optional TOML file (see docs/configuration.md); options given on the command
@@ -84,8 +96,8 @@ def simulate_command(config, angle, h0, length, layer_end, cells, t_end, perturb
             raise ConfigError("--kappa and --beta-star need the hysteretic friction law")
         law = law.replace(**{k: v for k, v in (("kappa", kappa), ("beta_star", beta_star)) if v is not None})
     changes["friction"] = law
-    if backend is not None:
-        changes["options"] = replace(case.options, backend=backend)
+    changes["options"] = _solver_options(case.options, preset=preset, backend=backend, scheme=scheme,
+                                         reconstruction=reconstruction, cfl=cfl, limiter_theta=limiter_theta)
     case = replace(case, **changes)
     case.problem  # validate the whole problem before any work
     out = check_output_file(out, force=force)  # ... and the targets
@@ -103,6 +115,20 @@ def simulate_command(config, angle, h0, length, layer_end, cells, t_end, perturb
         click.echo(json.dumps(json_safe(summary)))
     else:
         _print_summary(summary)
+
+
+def _solver_options(options, *, preset, **overrides):
+    """The config's solver options, replaced by ``preset`` if given, then the options given on the command line."""
+    from ..solver import SolverOptions
+
+    if preset is not None:
+        options = SolverOptions.preset(preset, dry_thickness=options.dry_thickness,
+                                       release_scale=options.release_scale, backend=options.backend)
+    given = {k: v for k, v in overrides.items() if v is not None}
+    for name, flag in (("cfl", "--cfl"), ("limiter_theta", "--limiter-theta")):
+        if name in given and not (given[name] == given[name]):
+            raise ConfigError(f"{flag} {given[name]!r} must be a number")
+    return replace(options, **given)
 
 
 def partial_path(out: Path) -> Path:

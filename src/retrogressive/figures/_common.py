@@ -191,7 +191,8 @@ def ensure_simulation(data_dir: Path, *, quick: bool, force: bool = False, progr
     """The netCDF file of the paper's fig. 7 case, simulated (and written) only if missing or ``force``.
 
     The case is :class:`retrogressive.cases.FailureCase` with its defaults (ζ = 27.5°, h0 = 1 mm,
-    a 0.06 m layer on a 0.1 m chute, 0.6 s) at the resolution's cells and output interval.
+    a 0.06 m layer on a 0.1 m chute, 0.6 s) at the resolution's cells and output interval, solved
+    with the paper's numerics (:meth:`SolverOptions.paper`; see :func:`paper_case`).
     """
     res = resolution(quick)
     path = simulation_path(data_dir, res)
@@ -202,10 +203,19 @@ def ensure_simulation(data_dir: Path, *, quick: bool, force: bool = False, progr
     from ..cases import FailureCase, run_case
     from ..io.netcdf import write_netcdf
 
-    case = FailureCase(cells=res.cells, output_interval=res.output_interval)
+    case = paper_case(res.cells, output_interval=res.output_interval)
     result = run_case(case, progress=progress)
     write_netcdf(result.dataset, path)
     return path
+
+
+def paper_case(cells: int, **changes):
+    """The paper's fig. 7 case at ``cells`` cells with the paper's numerics (KT, minmod, CFL 1/4, §4):
+    the figures reproduce the paper, whatever the default of ``simulate`` is."""
+    from ..cases import FailureCase
+    from ..solver import SolverOptions
+
+    return FailureCase(cells=cells, options=SolverOptions.paper(), **changes)
 
 
 def _usable(path: Path, res: Resolution) -> bool:
@@ -218,7 +228,7 @@ def _usable(path: Path, res: Resolution) -> bool:
         with xr.open_dataset(path, engine="netcdf4") as ds:
             return (checksum_matches(ds) and int(ds.attrs.get("cells", -1)) == res.cells and ds.attrs.get("status") == "completed"
                     and math.isclose(float(ds["t"].values[1] - ds["t"].values[0]), res.output_interval, rel_tol=1e-6)
-                    and same_parameters(ds.attrs, FailureCase(cells=res.cells).attributes()))
+                    and same_parameters(ds.attrs, paper_case(res.cells).attributes()))
     except Exception:  # unreadable or foreign file: simulate again
         return False
 

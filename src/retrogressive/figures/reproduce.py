@@ -122,7 +122,7 @@ def _parameters(ds) -> dict[str, dict[str, object]]:
     law_keys = ("friction_law", "zeta1_deg", "zeta2_deg", "zeta3_deg", "L_m", "beta", "beta_star", "kappa",
                 "g_m_s2", "friction_source")
     case_keys = ("angle_deg", "h0_m", "length_m", "layer_end_m", "cells", "dx_m", "t_end_s", "boundary_left",
-                 "boundary_right", "perturbation", "velocity_profile_lambda", "scheme", "cfl", "limiter_theta",
+                 "boundary_right", "perturbation", "velocity_profile_lambda", "scheme", "reconstruction", "cfl", "limiter_theta",
                  "dry_thickness_m", "backend", "steps_total", "mass_balance_error", "wall_time_s",
                  "wave_speed_m_s", "h_inf_m", "u_inf_m_s", "u_surface_m_s", "retrogressive_version")
     attrs = ds.attrs

@@ -36,8 +36,11 @@ Example (every key optional; these are the defaults, the paper's fig. 7)::
 
     [numerics]
     # cells_per_mm = 20.0           # alternative to domain.cells
-    cfl = 0.25
-    limiter_theta = 1.0
+    # preset = "paper"             # KT, conservative minmod, CFL 1/4 (Russell et al. 2019, §4)
+    scheme = "central-upwind"       # or "kt"
+    reconstruction = "primitive"    # or "conservative" (limiter_theta = 1 only)
+    cfl = 0.5
+    limiter_theta = 2.0
     dry_thickness_m = 1e-9
     backend = "numba"               # or "numba-parallel" (all cores), "numpy" (the plain twin)
 """
@@ -64,7 +67,8 @@ SCHEMA: dict[str, dict[str, type | tuple[type, ...]]] = {
     "domain": {"length_mm": (int, float), "cells": int, "left": str, "right": str,
                "inflow_h_mm": (int, float), "inflow_u_m_s": (int, float)},
     "run": {"t_end_s": (int, float), "output_interval_s": (int, float), "diagnostic_interval_s": (int, float)},
-    "numerics": {"cfl": (int, float), "limiter_theta": (int, float), "dry_thickness_m": (int, float),
+    "numerics": {"preset": str, "scheme": str, "reconstruction": str,
+                 "cfl": (int, float), "limiter_theta": (int, float), "dry_thickness_m": (int, float),
                  "backend": str, "cells_per_mm": (int, float)},
 }
 
@@ -193,12 +197,14 @@ def parse_config(data: dict[str, Any], *, source: str = "config"):
         inflow = None
         if left is Boundary.INFLOW:
             inflow = InflowState(h=float(get("domain", "inflow_h_mm", 1.0)) * 1e-3, u=float(get("domain", "inflow_u_m_s", 0.0)))
-        options = SolverOptions(
-            cfl=float(get("numerics", "cfl", 0.25)),
-            limiter_theta=float(get("numerics", "limiter_theta", 1.0)),
-            dry_thickness=float(get("numerics", "dry_thickness_m", 1e-9)),
-            backend=get("numerics", "backend", "numba"),
-        )
+        numerics = {"scheme": get("numerics", "scheme"), "reconstruction": get("numerics", "reconstruction"),
+                    "cfl": get("numerics", "cfl"), "limiter_theta": get("numerics", "limiter_theta"),
+                    "dry_thickness": get("numerics", "dry_thickness_m"), "backend": get("numerics", "backend")}
+        numerics = {k: (float(v) if isinstance(v, int) else v) for k, v in numerics.items() if v is not None}
+        try:
+            options = SolverOptions.preset(get("numerics", "preset", "default"), **numerics)
+        except ConfigError as exc:
+            raise ConfigError(f"{source}: numerics: {exc}") from None
         h0_mm = float(get("layer", "h0_mm", base.h0 * 1e3))
         if not (h0_mm > 0):
             raise ConfigError(f"{source}: layer.h0_mm = {h0_mm!r} must be a thickness > 0")

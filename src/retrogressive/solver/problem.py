@@ -178,7 +178,7 @@ class SolverOptions:
     every θ in [1, 2]) or 'conservative' (h and hū limited separately, the paper's; θ = 1 only)."""
     cfl: float = 0.5
     """Courant number, in (0, 1/2] (positivity of h needs cfl <= 1/2); the paper uses 1/4 (§4)."""
-    limiter_theta: float = 1.0
+    limiter_theta: float = 2.0
     """θ of the generalised minmod limiter, in [1, 2]; θ = 1 is classic minmod, 2 the MC limiter."""
     dry_thickness: float = 1e-9
     """Thin-layer threshold ε (m): below it the velocity is desingularised and a cell carries no momentum."""
@@ -216,6 +216,18 @@ class SolverOptions:
         require_range(self.dry_thickness, name="dry_thickness", low=0.0, high=MAX_DRY_THICKNESS, unit="m")
         if self.backend not in BACKENDS:
             raise ConfigError(f"backend = {self.backend!r}; valid values are {', '.join(map(repr, BACKENDS))}")
+
+    @property
+    def description(self) -> str:
+        """One line naming the scheme, for output files."""
+        flux = ("Kurganov-Tadmor (2000) semi-discrete central scheme" if self.scheme == "kt"
+                else "Kurganov-Noelle-Petrova (2001) semi-discrete central-upwind scheme")
+        paper = " (the paper's configuration)" if self == SolverOptions.paper(
+            dry_thickness=self.dry_thickness, release_scale=self.release_scale, backend=self.backend,
+            max_steps=self.max_steps) else ""
+        return (f"{flux}, MUSCL generalised-minmod (theta = {self.limiter_theta:g}) on {self.reconstruction} "
+                f"variables, SSP-RK2 (Heun), CFL {self.cfl:g}, well-balanced static friction "
+                f"(Russell et al. 2019 sec. 4){paper}")
 
     @classmethod
     def paper(cls, **changes) -> "SolverOptions":
