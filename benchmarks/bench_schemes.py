@@ -41,7 +41,8 @@ for _scheme, _short in (("kt", "kt"), ("central-upwind", "cu")):
         for _cfl in (0.25, 0.5):
             CONFIGS[f"{_short} θ={_theta:g} cfl={_cfl:g}"] = SolverOptions(
                 scheme=_scheme, reconstruction="primitive", limiter_theta=_theta, cfl=_cfl)
-CONFIGS["cu conservative θ=1 cfl=0.5"] = SolverOptions(scheme="central-upwind", reconstruction="conservative", cfl=0.5)
+CONFIGS["cu conservative θ=1 cfl=0.5"] = SolverOptions(scheme="central-upwind", reconstruction="conservative",
+                                                      limiter_theta=1.0, cfl=0.5)
 
 
 def case_setup(name: str, cells: int):
