@@ -21,9 +21,10 @@ import time
 def fig7_resolution_study(dx_list_mm):
     from retrogressive.cases import FailureCase, run_case
     from retrogressive.exact.travelling_wave import solve_wave
+    from retrogressive.solver import SolverOptions
 
     rows = []
-    base = FailureCase()
+    base = FailureCase(options=SolverOptions.paper())  # the table in docs/performance.md; see bench_fig7_wave_speed.py
     exact = solve_wave(base.friction, base.zeta, base.h0).wave_speed
     for dx_mm in dx_list_mm:
         cells = int(round(base.length / (dx_mm * 1e-3)))
@@ -51,7 +52,7 @@ def throughput(sizes, steps=400, backends=("numba", "numba-parallel")):
         dx = case.grid.dx
         dt_est = 0.25 * dx / math.sqrt(9.81 * case.h0)
         for backend in backends:
-            opts = SolverOptions(backend=backend, max_steps=10**9)
+            opts = SolverOptions.paper(backend=backend, max_steps=10**9)
             best = math.inf
             for _ in range(3):
                 r = simulate(case.problem, h_init=h, u_init=u, t_end=steps * dt_est, options=opts)

@@ -31,6 +31,7 @@ import platform
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -153,12 +154,13 @@ def main(argv=None) -> int:
     env = dict(os.environ, OMP_NUM_THREADS="1", NUMBA_NUM_THREADS="1")
     started = time.strftime("%Y-%m-%d %H:%M:%S UTC", time.gmtime())
     records = []
+    workdir = tempfile.mkdtemp(prefix="bench-swashes-")  # PyClaw writes pyclaw.log into its working directory
     for case in args.cases.split(","):
         for n in sizes:
             for rnd in range(args.repeats):
                 for method in methods:
-                    out = subprocess.run([sys.executable, __file__, "--one", case, str(n), method], env=env,
-                                         capture_output=True, text=True)
+                    out = subprocess.run([sys.executable, str(Path(__file__).resolve()), "--one", case, str(n), method],
+                                         env=env, capture_output=True, text=True, cwd=workdir)
                     line = [ln for ln in out.stdout.splitlines() if ln.startswith("BENCH-RECORD ")]
                     if not line:
                         rec = {"case": case, "N": n, "method": method, "failed": out.stderr.strip().splitlines()[-1:]}

@@ -50,7 +50,7 @@ def run(cells: int, t_final: float, backend: str, *, warmup: bool = True) -> dic
     grid = Grid(x_min=R.X_MIN, x_max=R.X_MAX, cells=cells)
     problem = Problem(grid=grid, zeta=0.0, g=R.GRAVITY, friction=NoFriction(),
                       left=Boundary.OUTFLOW, right=Boundary.OUTFLOW)
-    options = SolverOptions(cfl=0.25, backend=backend)
+    options = SolverOptions.paper(backend=backend)  # the labels in _runner.METHODS describe this
     h0 = R.initial_depth(grid.centres)
     u0 = np.zeros(cells)
 
