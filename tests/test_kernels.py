@@ -36,7 +36,7 @@ CASES = {
 }
 
 
-@pytest.mark.parametrize("config", list(CONFIGS))
+@pytest.mark.parametrize("config", ["paper", "kt-primitive-theta2", "cu-primitive-theta1.5", "default"])
 @pytest.mark.parametrize("name", list(CASES))
 @pytest.mark.parametrize("right", [Boundary.OUTFLOW, Boundary.CLOSED])
 def test_twin_agreement_failure_case(name, right, config):
