@@ -9,7 +9,7 @@ grids; see docs/performance.md for the measured speed-up.  Select it with
 Numba keys the on-disk cache of this module on this file alone, not on the inlined functions it
 imports from :mod:`.kernels_numba`: when those change, change this file too, or its cached code
 goes stale (parameter layout: :mod:`.kernels_numpy`, with the release slot since 0.2 and the scheme and
-reconstruction slots since 0.3).
+reconstruction slots of issue 10).
 """
 
 from __future__ import annotations
