@@ -9,6 +9,7 @@ from ._common import RetrogressiveGroup
 from .bounds import bounds_command
 from .reproduce import reproduce_command
 from .simulate import simulate_command
+from .stability import stability_command
 from .wave import wave
 
 
@@ -27,5 +28,5 @@ def main() -> None:
 
 
 
-for _command in (wave, bounds_command, simulate_command, reproduce_command):
+for _command in (wave, bounds_command, simulate_command, reproduce_command, stability_command):
     main.add_command(_command)
