@@ -260,3 +260,55 @@ def stability_summary(law: HystereticFriction, zeta: float, h: float, *, viscous
         "phase_speed": speed, "h": an.flow.h, "u": an.flow.u, "regime": an.flow.regime,
         "nu": an.nu if viscous else None, "h_star": float(law.h_star(zeta)), "note": note,
     }
+
+
+def simulate_growth_rate(law: HystereticFriction, zeta: float, h: float, wavelength: float, *, viscous: bool = False,
+                         cells: int = 200, periods: int = 1, t_end: float | None = None, amplitude: float = 1e-4,
+                         backend: str = "numba", limiter_theta: float = 2.0) -> tuple[float, float]:
+    """Growth rate (1/s) of a small eigenmode of the uniform flow, measured with the time-dependent solver.
+
+    A periodic domain of ``periods`` wavelengths holds the uniform flow plus the growing eigenvector
+    (relative amplitude ``amplitude`` in h); the amplitude of the Fourier mode is fitted by least
+    squares to log|ĥ(t)| over the second half of the run.  Returns (measured, predicted).
+    """
+    from ..solver import Boundary, Grid, Problem, SolverOptions, simulate
+
+    an = analyse(law, zeta, h, viscous=viscous)
+    k = 2.0 * math.pi / wavelength
+    s1, s2 = an.roots(k)
+    s = complex(s1 if s1.real >= s2.real else s2)
+    predicted = s.real
+    grid = Grid(x_min=0.0, x_max=periods * wavelength, cells=cells)
+    x = grid.centres
+    phase = np.exp(1j * k * x)
+    h_hat = amplitude * h
+    u_hat = -s * h_hat / (1j * k * h)  # continuity: s h' = −i k h0 u'
+    h_init = h + (h_hat * phase).real
+    u_init = an.flow.u + (u_hat * phase).real
+    if t_end is None:
+        t_end = min(3.0 / max(abs(predicted), 1e-3), 40.0 * wavelength / an.flow.u)
+    problem = Problem(grid=grid, zeta=zeta, friction=law, left=Boundary.PERIODIC, right=Boundary.PERIODIC)
+    options = SolverOptions(backend=backend, viscous=viscous, limiter_theta=limiter_theta)
+
+    times: list[float] = []
+    amps: list[float] = []
+
+    class Recorder:
+        interval = t_end / 40.0
+
+        def start(self, sim):
+            self(sim)
+
+        def __call__(self, sim):
+            times.append(sim.t)
+            amps.append(abs(np.sum((sim.h - h) * np.conj(phase))) * 2.0 / cells)
+
+        def finish(self, sim, status):
+            pass
+
+    simulate(problem, h_init=h_init, u_init=u_init, t_end=t_end, options=options, callbacks=[Recorder()])
+    t = np.array(times)
+    logs = np.log(np.array(amps))
+    half = t >= t[-1] / 2
+    slope = float(np.polyfit(t[half], logs[half], 1)[0])
+    return slope, predicted

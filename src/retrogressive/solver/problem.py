@@ -176,6 +176,9 @@ class SolverOptions:
     backend: str = "numba"
     """'numba' (compiled, one core), 'numba-parallel' (compiled, all cores) or 'numpy' (the plain twin)."""
     max_steps: int = 50_000_000
+    viscous: bool = False
+    """Add the depth-averaged viscous term ∂x(ν h^{3/2} ∂x ū) of Gray & Edwards (2014) to (3.2),
+    implicitly after each step (:mod:`.viscous`).  Off by default: the paper's model is inviscid."""
 
     def __post_init__(self) -> None:
         for name in ("cfl", "limiter_theta", "dry_thickness"):
@@ -190,5 +193,7 @@ class SolverOptions:
         if not (self.dry_thickness > 0 and math.isfinite(self.dry_thickness)):
             raise ConfigError(f"dry_thickness = {self.dry_thickness!r} m must be > 0")
         require_range(self.dry_thickness, name="dry_thickness", low=0.0, high=MAX_DRY_THICKNESS, unit="m")
+        if not isinstance(self.viscous, bool):
+            raise ArgumentTypeError(f"SolverOptions viscous = {self.viscous!r} must be True or False")
         if self.backend not in BACKENDS:
             raise ConfigError(f"backend = {self.backend!r}; valid values are {', '.join(map(repr, BACKENDS))}")

@@ -204,6 +204,14 @@ def simulate(
     params = pack_params(problem, options)
     codes = np.array([BOUNDARY_CODES[problem.left], BOUNDARY_CODES[problem.right]], dtype=np.int64)
     inflow = _inflow_vector(problem)
+    viscous_step = None
+    if options.viscous:
+        from .viscous import ViscousOperator, viscous_advance
+
+        operator = ViscousOperator.from_problem(problem, options)
+
+        def viscous_step(*args):
+            return viscous_advance(kernels, *args, operator)
     pad = (np.zeros(n + 4), np.zeros(n + 4), np.zeros(n), np.zeros(n))
     if options.backend == "numba":
         work = pad + (np.zeros(n + 1), np.zeros(n + 1), np.zeros(n, dtype=np.bool_))
@@ -243,8 +251,12 @@ def simulate(
                     time=sim.t, step=sim.steps,
                 )
             started = time.perf_counter()
-            t_new, steps, out_l, out_r, code = kernels.advance(
-                sim.h, sim.m, *work, sim.t, t_stop, budget, params, codes, inflow)
+            if viscous_step is None:
+                t_new, steps, out_l, out_r, code = kernels.advance(
+                    sim.h, sim.m, *work, sim.t, t_stop, budget, params, codes, inflow)
+            else:
+                t_new, steps, out_l, out_r, code = viscous_step(
+                    sim.h, sim.m, work, sim.t, t_stop, budget, params, codes, inflow)
             sim.wall_time += time.perf_counter() - started
             sim.steps += int(steps)
             sim.mass_out_left += out_l
