@@ -104,6 +104,61 @@ def thomas_numba(lower, diag, upper, rhs):
     return _COMPILED_THOMAS[0](lower, diag, upper, rhs)
 
 
+def implicit_line_loops(h, u_star, moving, nu, eps, r, d0, r0, d1, r1):
+    """Assembly and Thomas solve of the non-periodic system of :meth:`ViscousOperator.solve` in loops.
+
+    The compiled path (:func:`implicit_line_numba`); :meth:`ViscousOperator.solve` with the numpy
+    backend (vectorised assembly, LAPACK) is its twin, checked by ``tests/test_viscous.py``.
+    """
+    n = h.shape[0]
+    K = np.zeros(n + 1)  # K[j] = face j-1/2; the two end faces carry no stress here
+    for j in range(1, n):
+        if h[j - 1] > eps and h[j] > eps:
+            mean = 0.5 * (h[j - 1] + h[j])
+            K[j] = nu * mean * np.sqrt(mean)
+    lower = np.zeros(n)
+    diag = np.empty(n)
+    upper = np.zeros(n)
+    rhs = np.empty(n)
+    for j in range(n):
+        if moving[j]:
+            diag[j] = h[j] + r * (K[j] + K[j + 1])
+            rhs[j] = h[j] * u_star[j]
+            if j > 0 and moving[j - 1]:
+                lower[j] = -r * K[j]
+            if j < n - 1 and moving[j + 1]:
+                upper[j] = -r * K[j + 1]
+        else:
+            diag[j] = 1.0
+            rhs[j] = 0.0
+    if moving[0]:
+        diag[0] += r * d0
+        rhs[0] += r * r0
+    if moving[n - 1]:
+        diag[n - 1] += r * d1
+        rhs[n - 1] += r * r1
+    x = thomas_numpy(lower, diag, upper, rhs)
+    for j in range(n):
+        if not moving[j]:
+            x[j] = 0.0
+    return x
+
+
+_COMPILED_LINE = []
+
+
+def implicit_line_numba(h, u_star, moving, nu, eps, r, d0, r0, d1, r1):
+    """:func:`implicit_line_loops` compiled with Numba (``cache=True``)."""
+    if not _COMPILED_LINE:
+        import numba as nb
+
+        thomas = nb.njit(cache=True)(thomas_numpy)
+        src_globals = {"np": np, "thomas_numpy": thomas}
+        func = type(implicit_line_loops)(implicit_line_loops.__code__, src_globals, "implicit_line_loops")
+        _COMPILED_LINE.append(nb.njit(cache=False)(func))
+    return _COMPILED_LINE[0](h, u_star, moving, nu, eps, r, d0, r0, d1, r1)
+
+
 def solve_banded_tridiagonal(lower, diag, upper, rhs):
     """The same system with LAPACK (:func:`scipy.linalg.solve_banded`)."""
     ab = np.zeros((3, diag.shape[0]))
@@ -134,7 +189,8 @@ def face_coefficients(h: np.ndarray, nu: float, eps: float, periodic: bool) -> n
     """K_{j+1/2} = ν ((h_j + h_{j+1})/2)^{3/2} at the n−1 interior faces (n if periodic, last = wrap); 0 next to dry cells."""
     right = np.roll(h, -1) if periodic else h[1:]
     left = h if periodic else h[:-1]
-    K = nu * (0.5 * (left + right)) ** 1.5
+    mean = 0.5 * (left + right)
+    K = nu * mean * np.sqrt(mean)
     return np.where((left > eps) & (right > eps), K, 0.0)
 
 
@@ -190,6 +246,10 @@ class ViscousOperator:
         n = h.shape[0]
         r = dt / (self.dx * self.dx)
         periodic = self.left is Boundary.PERIODIC
+        if self.compiled and not periodic:
+            d0, r0 = self._end(self.left, h[0], self.inflow[0], self.inflow[1])
+            d1, r1 = self._end(self.right, h[-1], self.inflow[2], self.inflow[3])
+            return implicit_line_numba(h, u_star, moving, self.nu, self.eps, r, d0, r0, d1, r1)
         K = face_coefficients(h, self.nu, self.eps, periodic)
         Kr = K if periodic else np.concatenate((K, [0.0]))       # face j+1/2 of cell j
         Kl = np.roll(Kr, 1) if periodic else np.concatenate(([0.0], K))  # face j-1/2 of cell j
@@ -244,20 +304,25 @@ class ViscousOperator:
         if not edge.any():
             return
         u = np.where(moving, u_new, 0.0)
-        traction = viscous_force(u, h, self.nu, self.dx, self.eps, periodic)
         n = h.shape[0]
         hp = np.zeros(n + 4)
         mp = np.zeros(n + 4)
         hp[2:n + 2] = h
         mp[2:n + 2] = m
         kn.fill_ghosts(hp, mp, codes, inflow)
-        _, flux_m, _ = kn.interface_fluxes(hp, mp, params)
-        driving = -(flux_m[1:] - flux_m[:-1]) / self.dx + params[kn.G_SIN] * h
-        resist = params[kn.G_COS] * h * kn.friction_coefficient(h, np.zeros_like(h), params)
-        total = driving + traction
-        release = edge & (np.abs(total) > resist)
-        if release.any():
-            m_new[release] = (dt * (total - resist * np.sign(total)))[release]
+        K = face_coefficients(h, self.nu, self.eps, periodic)
+        for j in np.flatnonzero(edge):
+            # driving force of cell j from the KT fluxes at its two faces (padded cells j..j+4)
+            _, flux_m, _ = kn.interface_fluxes(hp[j:j + 5], mp[j:j + 5], params)
+            driving = -(flux_m[1] - flux_m[0]) / self.dx + params[kn.G_SIN] * h[j]
+            k_left = K[j - 1] if (periodic or j > 0) else 0.0
+            k_right = K[j] if (periodic or j < n - 1) else 0.0
+            traction = (k_right * u[(j + 1) % n] + k_left * u[j - 1]) / (self.dx * self.dx)  # u_j = 0
+            mu_start = float(kn.friction_coefficient(h[j:j + 1], np.zeros(1), params)[0])  # (3.8) maximum
+            resist = params[kn.G_COS] * h[j] * mu_start
+            total = driving + traction
+            if abs(total) > resist:
+                m_new[j] = dt * (total - resist * math.copysign(1.0, total))
 
 
 def viscous_advance(kernels, h, m, work, t, t_stop, max_steps, params, codes, inflow, operator: ViscousOperator):
