@@ -120,6 +120,8 @@ class FailureCase:
             "dry_thickness_m": self.options.dry_thickness, "backend": self.options.backend,
             "g_m_s2": self.problem.g,
         }
+        if self.options.viscous:  # issue 14; absent when off, so the paper's files are unchanged
+            attrs["viscous_term"] = "d/dx(nu h^1.5 du/dx), Gray & Edwards (2014), implicit after each step"
         if self.inflow_left is not None:
             attrs.update(inflow_h_m=self.inflow_left.h, inflow_u_m_s=self.inflow_left.u)
         for key, value in self.friction.describe().items():

@@ -32,13 +32,15 @@ from ._common import DOMAIN_LENGTH, json_safe
 @click.option("--beta-star", type=float, default=None, help="Override β*.")
 @click.option("--backend", type=click.Choice(["numba", "numba-parallel", "numpy"]), default=None,
               help="Kernel backend [default: numba, one core].")
+@click.option("--viscous/--inviscid", "viscous", default=None,
+              help="Add the depth-averaged viscous term of Gray & Edwards (2014) [default: inviscid, as the paper].")
 @click.option("--out", "out", type=click.Path(dir_okay=False), default="retrogressive-simulation.nc",
               show_default=True, help="netCDF file to write (atomically). Checked before the run; an existing file "
                                       "is replaced only if retrogressive wrote it (else give --force).")
 @click.option("--force", is_flag=True, help="Replace --out (and its .partial.nc) even if another program wrote it.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON summary (SI units) and no progress bar.")
 def simulate_command(config, angle, h0, length, layer_end, cells, t_end, perturbation, material, kappa, beta_star,
-                     backend, out, force, as_json):
+                     backend, viscous, out, force, as_json):
     """Simulate a retrogressive failure (default: the paper's fig. 7) and write a netCDF file.
 
     CONFIG is an optional TOML file (see docs/configuration.md); options given on the command
@@ -86,8 +88,14 @@ def simulate_command(config, angle, h0, length, layer_end, cells, t_end, perturb
     changes["friction"] = law
     if backend is not None:
         changes["options"] = replace(case.options, backend=backend)
+    if viscous is not None:
+        changes["options"] = replace(changes.get("options", case.options), viscous=viscous)
     case = replace(case, **changes)
     case.problem  # validate the whole problem before any work
+    if case.options.viscous:
+        from ..solver.viscous import viscous_coefficient
+
+        viscous_coefficient(case.friction, case.zeta)  # nu is defined only for zeta1 < zeta < zeta2
     out = check_output_file(out, force=force)  # ... and the targets
     partial = check_output_file(partial_path(out), force=force, what="--out (its .partial.nc)")
 

@@ -40,6 +40,7 @@ Example (every key optional; these are the defaults, the paper's fig. 7)::
     limiter_theta = 1.0
     dry_thickness_m = 1e-9
     backend = "numba"               # or "numba-parallel" (all cores), "numpy" (the plain twin)
+    viscous = false                 # true: add the viscous term of Gray & Edwards (2014), docs/stability.md
 """
 
 from __future__ import annotations
@@ -65,7 +66,7 @@ SCHEMA: dict[str, dict[str, type | tuple[type, ...]]] = {
                "inflow_h_mm": (int, float), "inflow_u_m_s": (int, float)},
     "run": {"t_end_s": (int, float), "output_interval_s": (int, float), "diagnostic_interval_s": (int, float)},
     "numerics": {"cfl": (int, float), "limiter_theta": (int, float), "dry_thickness_m": (int, float),
-                 "backend": str, "cells_per_mm": (int, float)},
+                 "backend": str, "cells_per_mm": (int, float), "viscous": bool},
 }
 
 
@@ -140,7 +141,7 @@ def _check_schema(data: dict[str, Any], source: str) -> None:
                     f"{source}: unknown key {section}.{key}; valid keys are {', '.join(SCHEMA[section])}"
                 )
             expected = SCHEMA[section][key]
-            if isinstance(value, bool) or not isinstance(value, expected):
+            if (isinstance(value, bool) and expected is not bool) or not isinstance(value, expected):
                 names = "/".join(t.__name__ for t in (expected if isinstance(expected, tuple) else (expected,)))
                 raise ConfigError(f"{source}: {section}.{key} = {value!r} must be of type {names}")
             if isinstance(value, float) and not math.isfinite(value):
@@ -198,6 +199,7 @@ def parse_config(data: dict[str, Any], *, source: str = "config"):
             limiter_theta=float(get("numerics", "limiter_theta", 1.0)),
             dry_thickness=float(get("numerics", "dry_thickness_m", 1e-9)),
             backend=get("numerics", "backend", "numba"),
+            viscous=get("numerics", "viscous", False),
         )
         h0_mm = float(get("layer", "h0_mm", base.h0 * 1e3))
         if not (h0_mm > 0):
