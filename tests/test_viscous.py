@@ -163,3 +163,24 @@ def test_simulated_growth_rates_match_dispersion_relation(viscous, wavelength):
     assert measured == pytest.approx(predicted, rel=0.05)
     if viscous and wavelength == 0.02:
         assert measured < 0
+
+
+def test_compiled_step_matches_the_vectorised_numpy_step():
+    """The whole viscous step (solve, no reversal, static release) on a state with held, dry and moving cells."""
+    rng = np.random.default_rng(3)
+    n = 120
+    problem, op = _operator(n, length=0.012)
+    twin = replace(op, compiled=False)
+    h = 1e-3 * (1 + 0.3 * rng.random(n))
+    h[100:] = 0.0
+    m = h * 0.05 * (rng.random(n) - 0.1)
+    m[:30] = 0.0
+    m[60:64] = 0.0
+    m[100:] = 0.0
+    opts = SolverOptions(viscous=True)
+    params = pack_params(problem, opts)
+    codes, inflow = np.array([0, 1]), np.zeros(4)
+    a, b = m.copy(), m.copy()
+    op.step(h, a, 5e-3, params, codes, inflow)
+    twin.step(h, b, 5e-3, params, codes, inflow)
+    assert np.allclose(a, b, rtol=0, atol=1e-15) and not np.array_equal(a, m)

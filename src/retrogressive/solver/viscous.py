@@ -283,46 +283,120 @@ class ViscousOperator:
     def step(self, h: np.ndarray, m: np.ndarray, dt: float, params: np.ndarray, codes: np.ndarray,
              inflow: np.ndarray) -> None:
         """Apply one implicit viscous step of length Δt to hū in place (h is unchanged)."""
-        moving = (m != 0.0) & (h > self.eps)
-        if not moving.any():
-            return
-        u_star = np.where(moving, m / np.where(moving, h, 1.0), 0.0)
-        u_new = self.solve(h, u_star, moving, dt)
-        # no reversal: a cell whose velocity would change sign stops
-        keep = moving & (np.sign(u_new) == np.sign(u_star))
-        m_new = np.where(keep, h * u_new, 0.0)
-        self._release_held(h, m, u_new, moving, dt, params, codes, inflow, m_new)
-        m[:] = np.where(moving | (m_new != 0.0), m_new, m)
-
-    def _release_held(self, h, m, u_new, moving, dt, params, codes, inflow, m_new) -> None:
-        """Static test (3.8) with the viscous traction: held cells next to moving ones (writes m_new)."""
-        held = (~moving) & (h > self.eps)
         periodic = self.left is Boundary.PERIODIC
-        nb = (np.roll(moving, 1) | np.roll(moving, -1)) if periodic else \
-            np.concatenate(([False], moving[:-1])) | np.concatenate((moving[1:], [False]))
-        edge = held & nb
-        if not edge.any():
-            return
-        u = np.where(moving, u_new, 0.0)
+        if self.compiled and not periodic:
+            r = dt / (self.dx * self.dx)
+            d0, r0 = self._end(self.left, h[0], self.inflow[0], self.inflow[1])
+            d1, r1 = self._end(self.right, h[-1], self.inflow[2], self.inflow[3])
+            m_new, u_new, edge, count = core_step_numba(h, m, self.nu, self.eps, r, d0, r0, d1, r1)
+            if count == 0:
+                return
+        else:
+            moving = (m != 0.0) & (h > self.eps)
+            if not moving.any():
+                return
+            u_star = np.where(moving, m / np.where(moving, h, 1.0), 0.0)
+            u_new = self.solve(h, u_star, moving, dt)
+            # no reversal: a cell whose velocity would change sign stops
+            keep = moving & (np.sign(u_new) == np.sign(u_star))
+            m_new = np.where(moving, np.where(keep, h * u_new, 0.0), m)
+            u_new = np.where(keep, u_new, 0.0)
+            held = (~moving) & (h > self.eps)
+            nb = (np.roll(moving, 1) | np.roll(moving, -1)) if periodic else \
+                np.concatenate(([False], moving[:-1])) | np.concatenate((moving[1:], [False]))
+            edge = held & nb
+        if edge.any():
+            self._release_held(h, m, u_new, np.flatnonzero(edge), dt, params, codes, inflow, m_new)
+        m[:] = m_new
+
+    def _release_held(self, h, m, u, edges, dt, params, codes, inflow, m_new) -> None:
+        """Static test (3.8) with the viscous traction for the held cells ``edges`` (writes m_new).
+
+        ``u`` is the new velocity, 0 in cells not moving.  The driving force is the scheme's own:
+        gravity and the KT momentum fluxes (:func:`.kernels_numpy.interface_fluxes`) at the cell's
+        two faces, evaluated on the state before the viscous step.
+        """
+        periodic = self.left is Boundary.PERIODIC
         n = h.shape[0]
         hp = np.zeros(n + 4)
         mp = np.zeros(n + 4)
         hp[2:n + 2] = h
         mp[2:n + 2] = m
         kn.fill_ghosts(hp, mp, codes, inflow)
-        K = face_coefficients(h, self.nu, self.eps, periodic)
-        for j in np.flatnonzero(edge):
-            # driving force of cell j from the KT fluxes at its two faces (padded cells j..j+4)
-            _, flux_m, _ = kn.interface_fluxes(hp[j:j + 5], mp[j:j + 5], params)
-            driving = -(flux_m[1] - flux_m[0]) / self.dx + params[kn.G_SIN] * h[j]
-            k_left = K[j - 1] if (periodic or j > 0) else 0.0
-            k_right = K[j] if (periodic or j < n - 1) else 0.0
-            traction = (k_right * u[(j + 1) % n] + k_left * u[j - 1]) / (self.dx * self.dx)  # u_j = 0
-            mu_start = float(kn.friction_coefficient(h[j:j + 1], np.zeros(1), params)[0])  # (3.8) maximum
-            resist = params[kn.G_COS] * h[j] * mu_start
-            total = driving + traction
-            if abs(total) > resist:
-                m_new[j] = dt * (total - resist * math.copysign(1.0, total))
+        # one call for all edge cells: their 5-cell windows side by side; window w holds the cell at
+        # 5w + 2 and its faces are interfaces 5w and 5w + 1 (the others straddle windows, unused)
+        window = edges[:, None] + np.arange(5)
+        _, flux_m, _ = kn.interface_fluxes(hp[window].ravel(), mp[window].ravel(), params)
+        first = 5 * np.arange(edges.size)
+        hj = h[edges]
+        driving = -(flux_m[first + 1] - flux_m[first]) / self.dx + params[kn.G_SIN] * hj
+        right = (edges + 1) % n
+        left = edges - 1
+        k_right = self.nu * _face_power(hj, h[right], self.eps)
+        k_left = self.nu * _face_power(hj, h[left], self.eps)
+        if not periodic:
+            k_right = np.where(edges < n - 1, k_right, 0.0)
+            k_left = np.where(edges > 0, k_left, 0.0)
+        traction = (k_right * u[right] + k_left * u[left]) / (self.dx * self.dx)  # u_j = 0
+        resist = params[kn.G_COS] * hj * kn.friction_coefficient(hj, np.zeros_like(hj), params)  # (3.8) maximum
+        total = driving + traction
+        release = np.abs(total) > resist
+        if release.any():
+            m_new[edges[release]] = (dt * (total - resist * np.sign(total)))[release]
+
+
+def _face_power(a, b, eps):
+    """((a + b)/2)^{3/2}, 0 if either side is dry."""
+    mean = 0.5 * (a + b)
+    return np.where((a > eps) & (b > eps), mean * np.sqrt(mean), 0.0)
+
+
+def core_step_loops(h, m, nu, eps, r, d0, r0, d1, r1):
+    """The non-periodic viscous step in loops (compiled as :func:`core_step_numba`).
+
+    Returns (new hū, new ū (0 where not moving), held cells bordering moving ones, moving count);
+    cells not moving keep their hū.  Twin: the vectorised path of :meth:`ViscousOperator.step`.
+    """
+    n = h.shape[0]
+    moving = np.zeros(n, dtype=np.bool_)
+    u_star = np.zeros(n)
+    count = 0
+    for j in range(n):
+        if m[j] != 0.0 and h[j] > eps:
+            moving[j] = True
+            u_star[j] = m[j] / h[j]
+            count += 1
+    m_new = m.copy()
+    u_new = np.zeros(n)
+    edge = np.zeros(n, dtype=np.bool_)
+    if count == 0:
+        return m_new, u_new, edge, count
+    x = implicit_line_loops(h, u_star, moving, nu, eps, r, d0, r0, d1, r1)
+    for j in range(n):
+        if moving[j]:
+            if (x[j] > 0.0) == (u_star[j] > 0.0) and x[j] != 0.0:
+                m_new[j] = h[j] * x[j]
+                u_new[j] = x[j]
+            else:
+                m_new[j] = 0.0  # no reversal: the cell stops
+        elif h[j] > eps and ((j > 0 and moving[j - 1]) or (j < n - 1 and moving[j + 1])):
+            edge[j] = True
+    return m_new, u_new, edge, count
+
+
+_COMPILED_CORE = []
+
+
+def core_step_numba(h, m, nu, eps, r, d0, r0, d1, r1):
+    """:func:`core_step_loops` compiled with Numba."""
+    if not _COMPILED_CORE:
+        import numba as nb
+
+        thomas = nb.njit(cache=True)(thomas_numpy)
+        line = nb.njit(type(implicit_line_loops)(implicit_line_loops.__code__, {"np": np, "thomas_numpy": thomas}))
+        core = type(core_step_loops)(core_step_loops.__code__, {"np": np, "implicit_line_loops": line})
+        _COMPILED_CORE.append(nb.njit(core))
+    return _COMPILED_CORE[0](h, m, nu, eps, r, d0, r0, d1, r1)
 
 
 def viscous_advance(kernels, h, m, work, t, t_stop, max_steps, params, codes, inflow, operator: ViscousOperator):
