@@ -222,6 +222,10 @@ class ViscousOperator:
     @classmethod
     def from_problem(cls, problem: Problem, options: SolverOptions) -> "ViscousOperator":
         left, right = problem.inflow_left, problem.inflow_right
+        if options.backend != "numpy":  # compile now, so that a run's stepping time excludes it
+            one = np.ones(4)
+            core_step_numba(one, one, 1.0, 0.5, 1.0, 0.0, 0.0, 0.0, 0.0)
+            thomas_numba(one, one + 2.0, one, one)
         return cls(nu=viscous_coefficient(problem.friction, problem.zeta), dx=problem.grid.dx,
                    eps=options.dry_thickness, left=problem.left, right=problem.right,
                    inflow=(left.h if left else 0.0, left.u if left else 0.0,
