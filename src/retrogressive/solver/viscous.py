@@ -336,23 +336,20 @@ class ViscousOperator:
         driving = -(flux_m[first + 1] - flux_m[first]) / self.dx + params[kn.G_SIN] * hj
         right = (edges + 1) % n
         left = edges - 1
-        k_right = self.nu * _face_power(hj, h[right], self.eps)
-        k_left = self.nu * _face_power(hj, h[left], self.eps)
+        hr, hl = h[right], h[left]
+        mean_r, mean_l = 0.5 * (hj + hr), 0.5 * (hj + hl)
+        k_right = np.where(hr > self.eps, self.nu * mean_r * np.sqrt(mean_r), 0.0)
+        k_left = np.where(hl > self.eps, self.nu * mean_l * np.sqrt(mean_l), 0.0)
         if not periodic:
             k_right = np.where(edges < n - 1, k_right, 0.0)
             k_left = np.where(edges > 0, k_left, 0.0)
         traction = (k_right * u[right] + k_left * u[left]) / (self.dx * self.dx)  # u_j = 0
-        resist = params[kn.G_COS] * hj * kn.friction_coefficient(hj, np.zeros_like(hj), params)  # (3.8) maximum
+        mu1, mu2, mu3, L = params[kn.P0:kn.P0 + 4]  # the hysteretic law's slots (the only law with nu)
+        resist = params[kn.G_COS] * hj * (mu3 + (mu2 - mu1) * L / (L + hj))  # μ_start(h) g cos ζ h, (3.8)
         total = driving + traction
         release = np.abs(total) > resist
         if release.any():
             m_new[edges[release]] = (dt * (total - resist * np.sign(total)))[release]
-
-
-def _face_power(a, b, eps):
-    """((a + b)/2)^{3/2}, 0 if either side is dry."""
-    mean = 0.5 * (a + b)
-    return np.where((a > eps) & (b > eps), mean * np.sqrt(mean), 0.0)
 
 
 def core_step_loops(h, m, nu, eps, r, d0, r0, d1, r1):
