@@ -60,31 +60,7 @@ from scipy.optimize import brentq, minimize_scalar
 
 from ..errors import DomainError
 from ..friction import HystereticFriction
-
-
-def viscous_coefficient(law: HystereticFriction, zeta: float) -> float:
-    r"""ν (m^{3/2} s⁻¹) of the depth-averaged viscous term ∂x(ν h^{3/2} ∂x ū).
-
-    .. math::  \nu = \frac{2\mathcal{L}}{9\beta}\sqrt{g}\,\frac{\sin\zeta}{\sqrt{\cos\zeta}}
-               \frac{\tan\zeta_2 - \tan\zeta}{\tan\zeta - \tan\zeta_1}
-
-    Gray & Edwards (2014, J. Fluid Mech. 755, 503), as quoted in issue 14 (the paper we have does
-    not print it).  What we checked: depth-integrating the μ(I) viscosity η = μ p / |γ̇| of a
-    Bagnold flow (I uniform, γ̇ = (5/2)(ū/h)√(1 − z/h), p = ρ G (h − z), μ = tan ζ) against the
-    Bagnold weight u(z)/ū = (5/3)(1 − (1 − z/h)^{3/2}) gives ∫η/ρ (u/ū) dz = (2/9) μ G h³/ū, and
-    the flow rule (3.9) with h_stop (3.10), ū = β √G h^{3/2}/h_stop, turns this into exactly ν h^{3/2}
-    above: the 2/9, the √g sin ζ/√cos ζ and the (tan ζ2 − tan ζ)/(tan ζ − tan ζ1) all follow.
-    What we could not verify without the source: which tensor convention (τ = η γ̇ with the
-    pressure correction from τ_zz) fixes the overall factor; a full τ_xx − τ_zz would give 4×.
-    ν is defined only for ζ1 < ζ < ζ2 (it is infinite at ζ1 and zero at ζ2).
-    """
-    lo, hi = law.zeta1, law.zeta2
-    if not (math.isfinite(zeta) and lo < zeta < hi):
-        raise DomainError(f"viscous coefficient nu is undefined at slope angle {math.degrees(zeta)!r} deg; "
-                          f"valid angles are (zeta1, zeta2) = ({math.degrees(lo):.6g}, {math.degrees(hi):.6g}) deg")
-    t = math.tan(zeta)
-    return (2.0 * law.L / (9.0 * law.beta)) * math.sqrt(law.g) * math.sin(zeta) / math.sqrt(math.cos(zeta)) \
-        * (law.mu2 - t) / (t - law.mu1)
+from ..solver.viscous import viscous_coefficient  # ν of Gray & Edwards (2014); its docstring says what was checked
 
 
 @dataclass(frozen=True, kw_only=True)
