@@ -43,8 +43,8 @@ def test_operator_is_second_order_on_a_smooth_manufactured_solution():
     assert np.all(orders > 1.9), orders
 
 
-def test_implicit_step_is_first_order_in_time_and_second_in_space():
-    """The backward-Euler step against the exact decay of a sine mode of a uniform layer (closed form)."""
+def test_implicit_step_gives_the_discrete_decay_and_is_second_order_in_space():
+    """The backward-Euler step damps a sine mode of a uniform layer by exactly 1/(1 + Δt ν √h k_d²); k_d → k at second order."""
     nu, length, h0, dt = viscous_coefficient(LAW, ZETA), 0.02, 1e-3, 1e-3
     k = 2 * math.pi / length
     errs = []
@@ -157,9 +157,10 @@ def test_simulated_growth_rate_matches_dispersion_relation_at_one_point(viscous)
 @pytest.mark.slow
 @pytest.mark.parametrize("viscous", [False, True])
 @pytest.mark.parametrize("wavelength", [0.02, 0.04, 0.08, 0.16])
-def test_simulated_growth_rates_match_dispersion_relation(viscous, wavelength):
+def test_simulated_growth_rates_match_dispersion_relation(viscous, wavelength, full_resolution):
     """Four wavelengths; in the viscous case 2 cm lies beyond the cutoff 2π/k_c = 2.13 cm and decays."""
-    measured, predicted = simulate_growth_rate(LAW, ZETA, 2e-3, wavelength, viscous=viscous, cells=100)
+    cells = 200 if full_resolution else 100
+    measured, predicted = simulate_growth_rate(LAW, ZETA, 2e-3, wavelength, viscous=viscous, cells=cells)
     assert measured == pytest.approx(predicted, rel=0.05)
     if viscous and wavelength == 0.02:
         assert measured < 0
@@ -184,3 +185,27 @@ def test_compiled_step_matches_the_vectorised_numpy_step():
     op.step(h, a, 5e-3, params, codes, inflow)
     twin.step(h, b, 5e-3, params, codes, inflow)
     assert np.allclose(a, b, rtol=0, atol=1e-15) and not np.array_equal(a, m)
+
+
+def test_simulate_cli_viscous_flag_and_toml(tmp_path):
+    import json
+    import subprocess
+    import sys
+
+    def run(*args):
+        return subprocess.run([sys.executable, "-m", "retrogressive", "simulate", *args], capture_output=True,
+                              text=True, cwd=tmp_path)
+
+    bad = run("--angle", "35", "--viscous", "--cells", "100", "--t-end", "0.01", "--out", "a.nc")
+    assert bad.returncode == 2 and "zeta1, zeta2" in bad.stderr and "Traceback" not in bad.stderr
+    assert not (tmp_path / "a.nc").exists()
+    (tmp_path / "v.toml").write_text("[numerics]\nviscous = true\n[domain]\ncells = 200\n[run]\nt_end_s = 0.05\n")
+    ok = run("v.toml", "--json", "--out", "b.nc")
+    assert ok.returncode == 0, ok.stderr
+    assert json.loads(ok.stdout)["mass_error"] < 1e-12
+    import xarray as xr
+    with xr.open_dataset(tmp_path / "b.nc") as ds:
+        assert "Gray & Edwards" in ds.attrs["viscous_term"]
+    (tmp_path / "bad.toml").write_text("[numerics]\nviscous = 1\n")
+    wrong = run("bad.toml", "--out", "c.nc")
+    assert wrong.returncode == 2 and "numerics.viscous = 1 must be of type bool" in wrong.stderr
