@@ -158,7 +158,8 @@ class StabilityAnalysis:
 
     @property
     def critical_froude(self) -> float:
-        """Fr0 · b / |h0 A|: the Froude number above which the flow is unstable (2/3 for (3.6))."""
+        """Fr0 · b / |h0 A|: unstable iff Fr0 exceeds it (b > 0).  Exactly 2/3 in the dynamic regime (3.6);
+        in the intermediate regime it is this state's own threshold, not that of a family of flows."""
         A = self.a - self.b * self.flow.Fr / (2.0 * self.flow.h)
         return self.flow.Fr * self.b / abs(self.flow.h * A)
 
