@@ -225,6 +225,7 @@ class ViscousOperator:
         if options.backend != "numpy":  # compile now, so that a run's stepping time excludes it
             one = np.ones(4)
             core_step_numba(one, one, 1.0, 0.5, 1.0, 0.0, 0.0, 0.0, 0.0)
+            _interface_fluxes()
             thomas_numba(one, one + 2.0, one, one)
         return cls(nu=viscous_coefficient(problem.friction, problem.zeta), dx=problem.grid.dx,
                    eps=options.dry_thickness, left=problem.left, right=problem.right,
@@ -330,7 +331,7 @@ class ViscousOperator:
         # one call for all edge cells: their 5-cell windows side by side; window w holds the cell at
         # 5w + 2 and its faces are interfaces 5w and 5w + 1 (the others straddle windows, unused)
         window = edges[:, None] + np.arange(5)
-        _, flux_m, _ = kn.interface_fluxes(hp[window].ravel(), mp[window].ravel(), params)
+        _, flux_m, _ = _interface_fluxes()(hp[window].ravel(), mp[window].ravel(), params)
         first = 5 * np.arange(edges.size)
         hj = h[edges]
         driving = -(flux_m[first + 1] - flux_m[first]) / self.dx + params[kn.G_SIN] * hj
@@ -350,6 +351,33 @@ class ViscousOperator:
         release = np.abs(total) > resist
         if release.any():
             m_new[edges[release]] = (dt * (total - resist * np.sign(total)))[release]
+
+
+_FLUXES = []
+
+
+def _interface_fluxes():
+    """:func:`.kernels_numpy.interface_fluxes` compiled with Numba from the twin's own code (same arithmetic,
+    ~30x faster on the few cells of the static check); the plain numpy function if that fails to compile."""
+    if not _FLUXES:
+        try:
+            import numba as nb
+
+            def rebind(func, **names):
+                return nb.njit(type(func)(func.__code__, {"np": np, **names}))
+
+            slopes = rebind(kn._slopes, _minmod3=nb.njit(kn._minmod3))
+            fluxes = rebind(kn.interface_fluxes, _slopes=slopes, _velocity=nb.njit(kn._velocity),
+                            G_COS=kn.G_COS, THETA=kn.THETA, EPS=kn.EPS)
+            probe = np.linspace(1e-3, 2e-3, 8)
+            params = np.array([9.0, 1.0, 1e-4, 0.25, 1.0, 1e-9, 0.0, 2.0, 0.4, 0.6, 0.45, 2e-4, 0.14, 0.19, 1.0])
+            if not all(np.array_equal(a, b) for a, b in zip(fluxes(probe, probe * 0.1, params),
+                                                              kn.interface_fluxes(probe, probe * 0.1, params))):
+                raise ValueError("compiled fluxes differ from the twin")
+            _FLUXES.append(fluxes)
+        except Exception:  # the twin changed shape: use it as it is
+            _FLUXES.append(kn.interface_fluxes)
+    return _FLUXES[0]
 
 
 def core_step_loops(h, m, nu, eps, r, d0, r0, d1, r1):
