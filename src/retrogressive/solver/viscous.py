@@ -39,7 +39,7 @@ from scipy.linalg import solve_banded
 
 from ..errors import ConfigError, DomainError
 from . import kernels_numpy as kn
-from .problem import BOUNDARY_CODES, Boundary, Problem, SolverOptions
+from .problem import Boundary, Problem, SolverOptions
 
 
 def viscous_coefficient(law, zeta: float) -> float:
@@ -450,4 +450,5 @@ def viscous_advance(kernels, h, m, work, t, t_stop, max_steps, params, codes, in
 
 
 __all__ = ["ViscousOperator", "viscous_coefficient", "viscous_advance", "viscous_force", "thomas_numba",
-           "thomas_numpy", "solve_banded_tridiagonal", "solve_cyclic", "BOUNDARY_CODES"]
+           "thomas_numpy", "solve_banded_tridiagonal", "solve_cyclic", "implicit_line_loops", "implicit_line_numba",
+           "core_step_loops", "core_step_numba"]
