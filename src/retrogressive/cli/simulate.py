@@ -44,13 +44,15 @@ from ._common import DOMAIN_LENGTH, is_own_law, json_safe, material_option
 @click.option("--cfl", type=float, default=None, help="Courant number in (0, 0.5] [default: 0.5].")
 @click.option("--limiter-theta", type=float, default=None,
               help="θ of the generalised minmod limiter in [1, 2]: 1 = minmod, 2 = monotonised central [default: 2].")
+@click.option("--viscous/--inviscid", "viscous", default=None,
+              help="Add the depth-averaged viscous term of Gray & Edwards (2014) [default: inviscid, as the paper].")
 @click.option("--out", "out", type=click.Path(dir_okay=False), default="retrogressive-simulation.nc",
               show_default=True, help="netCDF file to write (atomically). Checked before the run; an existing file "
                                       "is replaced only if retrogressive wrote it (else give --force).")
 @click.option("--force", is_flag=True, help="Replace --out (and its .partial.nc) even if another program wrote it.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON summary (SI units) and no progress bar.")
 def simulate_command(config, angle, h0, length, layer_end, cells, t_end, perturbation, material, kappa, beta_star,
-                     backend, preset, scheme, reconstruction, cfl, limiter_theta, out, force, as_json):
+                     backend, preset, scheme, reconstruction, cfl, limiter_theta, viscous, out, force, as_json):
     """Simulate a retrogressive failure (default: the paper's fig. 7) and write a netCDF file.
 
     CONFIG is an optional TOML file (see docs/configuration.md); options given on the command
@@ -103,9 +105,15 @@ def simulate_command(config, angle, h0, length, layer_end, cells, t_end, perturb
         click.echo(f"note: friction law {getattr(law, 'name', '?')!r} is a law of one's own; the numba backends "
                    f"compile only the built-in laws, so it runs on the numpy backend", err=True)
         changes["options"] = replace(changes["options"], backend="numpy")
+    if viscous is not None:
+        changes["options"] = replace(changes["options"], viscous=viscous)
     case = replace(case, **changes)
     check_backend_supports(case.options.backend, case.friction)
     case.problem  # validate the whole problem before any work
+    if case.options.viscous:
+        from ..solver.viscous import viscous_coefficient
+
+        viscous_coefficient(case.friction, case.zeta)  # nu is defined only for zeta1 < zeta < zeta2
     out = check_output_file(out, force=force)  # ... and the targets
     partial = check_output_file(partial_path(out), force=force, what="--out (its .partial.nc)")
 

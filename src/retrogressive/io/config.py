@@ -47,6 +47,7 @@ Example (every key optional; these are the defaults, the paper's fig. 7)::
     limiter_theta = 2.0
     dry_thickness_m = 1e-9
     backend = "numba"               # or "numba-parallel" (all cores), "numpy" (the plain twin)
+    viscous = false                 # true: add the viscous term of Gray & Edwards (2014), docs/stability.md
 """
 
 from __future__ import annotations
@@ -74,7 +75,7 @@ SCHEMA: dict[str, dict[str, type | tuple[type, ...]]] = {
     "run": {"t_end_s": (int, float), "output_interval_s": (int, float), "diagnostic_interval_s": (int, float)},
     "numerics": {"preset": str, "scheme": str, "reconstruction": str,
                  "cfl": (int, float), "limiter_theta": (int, float), "dry_thickness_m": (int, float),
-                 "backend": str, "cells_per_mm": (int, float)},
+                 "backend": str, "cells_per_mm": (int, float), "viscous": bool},
 }
 
 
@@ -149,7 +150,7 @@ def _check_schema(data: dict[str, Any], source: str) -> None:
                     f"{source}: unknown key {section}.{key}; valid keys are {', '.join(SCHEMA[section])}"
                 )
             expected = SCHEMA[section][key]
-            if isinstance(value, bool) or not isinstance(value, expected):
+            if (isinstance(value, bool) and expected is not bool) or not isinstance(value, expected):
                 names = "/".join(t.__name__ for t in (expected if isinstance(expected, tuple) else (expected,)))
                 raise ConfigError(f"{source}: {section}.{key} = {value!r} must be of type {names}")
             if isinstance(value, float) and not math.isfinite(value):
@@ -224,8 +225,10 @@ def parse_config(data: dict[str, Any], *, source: str = "config"):
             inflow = InflowState(h=float(get("domain", "inflow_h_mm", 1.0)) * 1e-3, u=float(get("domain", "inflow_u_m_s", 0.0)))
         numerics = {"scheme": get("numerics", "scheme"), "reconstruction": get("numerics", "reconstruction"),
                     "cfl": get("numerics", "cfl"), "limiter_theta": get("numerics", "limiter_theta"),
-                    "dry_thickness": get("numerics", "dry_thickness_m"), "backend": get("numerics", "backend")}
-        numerics = {k: (float(v) if isinstance(v, int) else v) for k, v in numerics.items() if v is not None}
+                    "dry_thickness": get("numerics", "dry_thickness_m"), "backend": get("numerics", "backend"),
+                    "viscous": get("numerics", "viscous")}
+        numerics = {k: (float(v) if isinstance(v, int) and not isinstance(v, bool) else v)
+                    for k, v in numerics.items() if v is not None}
         try:
             options = SolverOptions.preset(get("numerics", "preset", "default"), **numerics)
         except ConfigError as exc:
