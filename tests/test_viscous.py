@@ -102,8 +102,9 @@ def test_static_layer_is_bitwise_unchanged_for_1e4_steps_with_the_term_on(backen
     h0 = 0.98 * float(LAW.h_start(ZETA))
     h = np.full(grid.cells, h0)
     problem = Problem(grid=grid, zeta=ZETA, friction=LAW)
-    dt = 0.25 * grid.dx / math.sqrt(9.81 * math.cos(ZETA) * h0)
-    result = simulate(problem, h_init=h, t_end=steps * dt, options=SolverOptions(viscous=True, backend=backend))
+    options = SolverOptions(viscous=True, backend=backend)
+    dt = options.cfl * grid.dx / math.sqrt(9.81 * math.cos(ZETA) * h0)
+    result = simulate(problem, h_init=h, t_end=steps * dt, options=options)
     assert result.steps >= steps
     assert np.array_equal(result.h, h) and np.all(result.u == 0.0)
 
