@@ -4,7 +4,11 @@ The fig. 7 case (ζ = 27.5°, h0 = 1 mm, layer on 0–60 mm of a 100 mm chute, 0
 κ ∈ {1, 0.3, 0.1, 0.03, 0.01, 0.001} at Δx = 0.1, 0.05, 0.025 mm and CFL 0.25 and 0.125.
 Prints a Markdown table (the one in docs/numerics.md) and, with --json, the raw records.
 
-    python studies/kappa_convergence.py [--kappas 1,0.1] [--dx-mm 0.1,0.05] [--cfl 0.25] [--release-scale 0.35]
+    python studies/kappa_convergence.py [--preset default|paper] [--kappas 1,0.1] [--dx-mm 0.1,0.05]
+                                        [--cfl 0.25] [--release-scale 0.35]
+
+``--preset`` picks the scheme, reconstruction and limiter (the solver's default, or the paper's
+KT, θ = 1); ``--cfl`` then overrides the CFL number of each run.
 """
 
 from __future__ import annotations
@@ -13,6 +17,7 @@ import argparse
 import json
 import math
 import time
+from dataclasses import replace
 
 from retrogressive.cases import FailureCase, run_case
 from retrogressive.exact import solve_wave
@@ -22,6 +27,7 @@ from retrogressive.solver import SolverOptions
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--preset", choices=["default", "paper"], default="default")
     ap.add_argument("--kappas", default="1,0.3,0.1,0.03,0.01,0.001")
     ap.add_argument("--dx-mm", default="0.1,0.05,0.025")
     ap.add_argument("--cfl", default="0.25,0.125")
@@ -33,6 +39,7 @@ def main() -> None:
     spacings = [float(d) * 1e-3 for d in args.dx_mm.split(",")]
     cfls = [float(c) for c in args.cfl.split(",")]
     base = FailureCase(t_end=args.t_end)
+    numerics = SolverOptions.paper() if args.preset == "paper" else SolverOptions()
     records = []
     for kappa in kappas:
         law = glass_ballotini_2019().replace(kappa=kappa)
@@ -40,7 +47,7 @@ def main() -> None:
         for dx in spacings:
             for cfl in cfls:
                 case = base.with_changes(friction=law, cells=round(base.length / dx),
-                                         options=SolverOptions(cfl=cfl, release_scale=args.release_scale))
+                                         options=replace(numerics, cfl=cfl, release_scale=args.release_scale))
                 started = time.perf_counter()
                 result = run_case(case)
                 records.append(dict(kappa=kappa, dx=dx, cfl=cfl, exact=exact, simulated=result.wave.speed,
@@ -51,7 +58,8 @@ def main() -> None:
         return
     head = "| κ | exact \\|u_w\\| (cm/s) | " + " | ".join(
         f"Δx = {dx * 1e3:g} mm, CFL {cfl:g}" for dx in spacings for cfl in cfls) + " |"
-    print(f"release_scale C = {args.release_scale:g}; simulated |u_w| in cm/s (error against exact)\n")
+    print(f"{numerics.description if hasattr(numerics, 'description') else numerics}; release_scale C = "
+          f"{args.release_scale:g}; simulated |u_w| in cm/s (error against exact)\n")
     print(head)
     print("|---:|---:|" + "---:|" * (len(spacings) * len(cfls)))
     for kappa in kappas:
