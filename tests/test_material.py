@@ -412,3 +412,15 @@ def test_simulate_command_runs_an_own_law_on_numpy(tmp_path):
     ds = open_simulation(out)
     assert ds.attrs["backend"] == "numpy" and ds.attrs["friction_overrides"] == "mu_intermediate"
     assert ds.attrs["friction_law"] == "exp-intermediate"
+
+
+@pytest.mark.parametrize("reader", ["material", "data"])
+def test_unbounded_inputs_are_refused_without_reading_them_whole(reader):
+    """/dev/zero as a material file or a measurement CSV: refused at the size cap, at once."""
+    from retrogressive.errors import ConfigError
+    from retrogressive.fitting_data import load_material_data
+    from retrogressive.io.material import load_material
+
+    load = load_material if reader == "material" else load_material_data
+    with pytest.raises(ConfigError, match="larger than"):
+        load("/dev/zero")

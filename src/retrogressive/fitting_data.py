@@ -28,6 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .io.textfile import read_bounded
 from .errors import ConfigError
 
 COLUMNS = ("kind", "angle_deg", "h_mm", "speed_cm_s", "observed")
@@ -139,16 +140,7 @@ def parse_material_data(text: str, *, source: str = "data") -> MaterialData:
 def load_material_data(path: str | os.PathLike) -> MaterialData:
     """Read a measurement CSV (see the module docstring)."""
     path = Path(path)
-    try:
-        raw = path.read_bytes()[: MAX_DATA_BYTES + 1]
-    except FileNotFoundError:
-        raise ConfigError(f"data file {str(path)!r} does not exist") from None
-    except IsADirectoryError:
-        raise ConfigError(f"data file {str(path)!r} is a folder") from None
-    except OSError as exc:
-        raise ConfigError(f"cannot read data file {str(path)!r}: {exc.strerror or exc}") from None
-    if len(raw) > MAX_DATA_BYTES:
-        raise ConfigError(f"data file {str(path)!r} is larger than {MAX_DATA_BYTES >> 20} MiB")
+    raw = read_bounded(path, what="data file", max_bytes=MAX_DATA_BYTES)
     try:
         text = raw.decode("utf-8-sig")
     except UnicodeDecodeError:

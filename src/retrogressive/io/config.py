@@ -58,6 +58,7 @@ import tomllib
 from dataclasses import replace
 from typing import Any
 
+from .textfile import read_bounded
 from ..errors import ConfigError, RetrogressiveError
 from ..friction import CoulombFriction, NoFriction, material
 from ..units import slope_angle_from_degrees
@@ -88,18 +89,8 @@ MAX_CONFIG_DEPTH = 8
 def read_config_text(path: str | os.PathLike) -> str:
     """The text of a config file: at most MAX_CONFIG_BYTES, UTF-8, no NUL; else a one-line ConfigError."""
     name = os.fspath(path)
-    try:
-        with open(path, "rb") as f:
-            raw = f.read(MAX_CONFIG_BYTES + 1)
-    except FileNotFoundError:
-        raise ConfigError(f"config file {name!r} does not exist") from None
-    except IsADirectoryError:
-        raise ConfigError(f"config file {name!r} is a folder, not a TOML file") from None
-    except OSError as exc:
-        raise ConfigError(f"config file {name!r} cannot be read: {exc.strerror or exc}") from None
-    if len(raw) > MAX_CONFIG_BYTES:
-        raise ConfigError(f"config file {name!r} is larger than {MAX_CONFIG_BYTES // 1024} KiB; "
-                          f"a config is a short TOML text file")
+    raw = read_bounded(path, what="config file", max_bytes=MAX_CONFIG_BYTES,
+                       hint="a config is a short TOML text file")
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:

@@ -30,6 +30,7 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
+from .textfile import read_bounded
 from ..errors import ConfigError, RetrogressiveError
 from ..friction import MATERIALS, HystereticFriction, material as preset
 
@@ -95,16 +96,7 @@ def material_from_table(table: dict[str, Any], *, source: str = "material", defa
 def load_material(path: str | os.PathLike) -> HystereticFriction:
     """Read a material file (a TOML file whose only table is ``[material]``)."""
     path = Path(path)
-    try:
-        raw = path.read_bytes()[: MAX_MATERIAL_BYTES + 1]
-    except FileNotFoundError:
-        raise ConfigError(f"material file {str(path)!r} does not exist") from None
-    except IsADirectoryError:
-        raise ConfigError(f"material file {str(path)!r} is a folder") from None
-    except OSError as exc:
-        raise ConfigError(f"cannot read material file {str(path)!r}: {exc.strerror or exc}") from None
-    if len(raw) > MAX_MATERIAL_BYTES:
-        raise ConfigError(f"material file {str(path)!r} is larger than {MAX_MATERIAL_BYTES} bytes; not a material file")
+    raw = read_bounded(path, what="material file", max_bytes=MAX_MATERIAL_BYTES, hint="not a material file")
     try:
         data = tomllib.loads(raw.decode("utf-8"))
     except (UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
