@@ -428,3 +428,16 @@ def paper_like_layers(law, zeta: float, layer_angles_deg, ref_angle_deg: float) 
         frac = (float(ref.h_stop(math.radians(a))) - lo_ref) / (hi_ref - lo_ref)
         out.append(lo + min(max(frac, 1e-6), 1 - 1e-6) * (hi - lo))
     return out
+
+
+def shade_existence_domain(ax, law, zs, y_hi: float, *, label: str):
+    """Shade where retrogressive waves exist, h0_min <= h0 < h_start (5.18)-(5.19), over the angles
+    ``zs`` (deg); returns (h0_min, h_start, h0_min for β* = β) in mm at ``zs`` for the curves."""
+    from ..exact import bounds
+
+    lower = mm(bounds.h0_min(law, rad(zs)))
+    upper = mm(bounds.h0_max(law, rad(zs)))
+    pf_lower = mm(bounds.h0_min(law.replace(beta_star=law.beta), rad(zs)))
+    top = np.minimum(upper, 10 * y_hi)
+    ax.fill_between(zs, lower, top, where=top > lower, color=BLUE_SHADE, lw=0, zorder=0, label=label)
+    return lower, upper, pf_lower

@@ -14,10 +14,10 @@ from pathlib import Path
 import numpy as np
 from matplotlib.ticker import MultipleLocator
 
-from ..exact import bounds
 from ..friction import glass_ballotini_2019
 from ._common import (
-    BLUE_SHADE, GREEN, HALF_WIDTH, RED, deg, load_points, main, mm, new_figure, paper_style, rad, resolution, save,
+    GREEN, HALF_WIDTH, RED, deg, load_points, main, mm, new_figure, paper_style, rad, resolution, save,
+    shade_existence_domain,
 )
 
 NAME = "fig11"
@@ -56,15 +56,10 @@ def make(out_dir: Path, *, data_dir: Path | None = None, quick: bool = False, fo
     if measured is not None and len(measured["h0_mm"]):
         y_hi = max(y_hi, 1.15 * float(np.max(measured["h0_mm"])))
     zs = np.linspace(z1 + 1e-4, z4 - 1e-4, 2000)
-    lower = mm(bounds.h0_min(law, rad(zs)))
-    upper = mm(bounds.h0_max(law, rad(zs)))
-    pf_lower = mm(bounds.h0_min(law.replace(beta_star=law.beta), rad(zs)))
     with paper_style():
         fig = new_figure(HALF_WIDTH + 0.4, 2.9)
         ax = fig.add_subplot()
-        top = np.minimum(upper, 10 * y_hi)
-        ax.fill_between(zs, lower, top, where=top > lower, color=BLUE_SHADE, lw=0, zorder=0,
-                        label="waves exist")
+        lower, _, pf_lower = shade_existence_domain(ax, law, zs, y_hi, label="waves exist")
         zstop = np.linspace(z1 + 1e-4, z2, 1000)
         ax.plot(zstop, mm(law.h_stop(rad(zstop))), color=RED, label=r"$h_{stop}$")
         zstart = np.linspace(z3 + 1e-4, z4, 1000)

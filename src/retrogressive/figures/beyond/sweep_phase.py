@@ -13,8 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ...exact import bounds
-from .._common import BLUE_SHADE, GREEN, HALF_WIDTH, RED, mm, new_figure, paper_style, rad, save
+from .._common import GREEN, HALF_WIDTH, RED, mm, new_figure, paper_style, rad, save, shade_existence_domain
 from ...sweep.compare import paper_classes
 from ._sweep import angle_limits, h0_limits_mm, inside, load_sweep, main
 
@@ -37,18 +36,13 @@ def make(out_dir: Path, *, sweep, **_ignored) -> list[Path]:
     x_lo, x_hi = angle_limits(ds)
     y_lo, y_hi = h0_limits_mm(ds)
     zs = inside(law, np.linspace(x_lo, x_hi, 1200))
-    lower = mm(bounds.h0_min(law, rad(zs)))
-    upper = mm(bounds.h0_max(law, rad(zs)))
-    pf_lower = mm(bounds.h0_min(law.replace(beta_star=law.beta), rad(zs)))
     z_stop = zs[zs < np.degrees(law.zeta2)]
     angles, h0 = ds["angle"].values, mm(ds["h0"].values)
     A, H = np.meshgrid(angles, h0, indexing="ij")
     with paper_style():
         fig = new_figure(HALF_WIDTH + 1.9, 3.3)
         ax = fig.add_subplot()
-        top = np.minimum(upper, 10 * y_hi)
-        ax.fill_between(zs, lower, top, where=top > lower, color=BLUE_SHADE, lw=0, zorder=0,
-                        label="waves exist (exact)")
+        lower, upper, pf_lower = shade_existence_domain(ax, law, zs, y_hi, label="waves exist (exact)")
         ax.plot(z_stop, mm(law.h_stop(rad(z_stop))), color=RED, lw=1.1, label=r"$h_{stop}$")
         ax.plot(zs, np.where(np.isfinite(upper), upper, np.nan), color=GREEN, lw=1.3, label=r"$h_{start}=h_0^{max}$ (5.18)")
         ax.plot(zs, lower, color="black", lw=1.3, label=r"$h_0^{min}$ (5.19)")
