@@ -1,8 +1,8 @@
 """Start-up cost of the command line: ``--help``, ``wave``, ``bounds``, and the overhead of ``simulate`` and
 ``simulate2d`` beyond their stepping time (issue 20's "Fast start").
 
-Each command runs as a fresh process, warm (once before timing, so that the Numba cache and the
-operating system's file cache are filled), ``--repeats`` times; the script prints the median and
+Each command runs as a fresh process, warm (once before timing, so that the Numba cache, Python's
+bytecode cache and the operating system's file cache are filled), ``--repeats`` times; the script prints the median and
 the minimum of the wall time and of the CPU time (user + system) of each, with the machine, its
 load and the date.  For the simulations it also prints the stepping time they report (``wall_time``
 in ``--json``) and the overhead, total minus stepping.
@@ -63,15 +63,18 @@ REFERENCES = {
 }
 
 
-def run_once(args: list[str], command: list[str] | None = None) -> tuple[float, float, dict | None]:
+def run_once(args: list[str], command: list[str] | None = None, *, warm_up: bool = False) -> tuple[float, float, dict | None]:
     """Wall time, CPU time (user + system) and the parsed --json output of one process: ``retrogressive ARGS``,
-    or ``command`` as given."""
+    or ``command`` as given.  ``warm_up``: let this run write Python's bytecode cache even where
+    ``PYTHONDONTWRITEBYTECODE`` is set, as ``pip install`` does; otherwise every timed run would compile the
+    sources edited since (0.1 s for 17 modules, measured on a working checkout)."""
     exe = Path(sys.executable).with_name("retrogressive")  # this interpreter's console script, not PATH's
     if command is None:
         command = [str(exe), *args] if exe.exists() else [sys.executable, "-m", "retrogressive", *args]
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
-    proc = subprocess.run(command, capture_output=True, text=True)
+    env = {k: v for k, v in os.environ.items() if not (warm_up and k == "PYTHONDONTWRITEBYTECODE")}
+    proc = subprocess.run(command, capture_output=True, text=True, env=env)
     wall = time.perf_counter() - start
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     if proc.returncode != 0:
@@ -96,7 +99,7 @@ def main() -> None:
         runs = [(name, [a.format(tmp=tmp) for a in template], None) for name, template in COMMANDS.items()]
         runs += [(name, command[1:], command) for name, command in REFERENCES.items()]
         for name, args, command in runs:
-            run_once(args, command)  # warm: Numba cache, file cache
+            run_once(args, command, warm_up=True)  # warm: Numba cache, bytecode cache, file cache
             walls, cpus, steps = [], [], []
             for _ in range(opts.repeats):
                 wall, cpu, data = run_once(args, command)
