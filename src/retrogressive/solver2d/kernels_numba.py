@@ -368,8 +368,8 @@ def _cell_loop(j, lo, hi, hp, mxp, myp, mx_out, my_out, hold, fxm, fxn, fym, fyn
     fym_hi = fym[j + 1, lo:lo + n]
     fyn_lo = fyn[j, lo:lo + n]
     fyn_hi = fyn[j + 1, lo:lo + n]
-    mx_new = mx_out[j, lo:lo + n]
-    my_new = my_out[j, lo:lo + n]
+    mx_new = mx_out[j + 2, c0:c0 + n]  # padded, as the state: the arrays the stage writes its results into
+    my_new = my_out[j + 2, c0:c0 + n]
     held = hold[j + 1, lo + 1:lo + 1 + n]  # hold is framed (mass_busy_row)
     for i in range(n):
         h = h_row[i]
@@ -402,18 +402,28 @@ def cell_row(j, lo, hi, hp, mxp, myp, mx_out, my_out, hold, fxm, fxn, fym, fyn, 
 
 
 @nb.njit(**_JIT)
-def mass_busy_row(j, lo, hi, hp, mxp, myp, h_out, mx_out, my_out, hold, fxh, fyh, dt, inv_dx, inv_dy, eps, busy):
-    """New thickness of the cells [lo, hi) of row j (the momentum of those left at or below ε zeroed), and
-    busy[j] = the interval of those that changed or do not hold.
+def mass_busy_row(j, lo, hi, hp, mxp, myp, h_out, mx_out, my_out, mx_t, my_t, hold, fxh, fyh, dt, inv_dx, inv_dy,
+                  eps, busy, average, moved):
+    """New thickness of the cells [lo, hi) of row j (the momentum of :func:`cell_row` zeroed where h is left at or
+    below ε), and busy[j] = the interval of those that changed or do not hold.
+
+    The results go into the padded ``h_out``, ``mx_out``, ``my_out``.  Without ``average`` (the first stage of a
+    step) as they are, the new momentum read from ``mx_out``, ``my_out`` themselves (``cell_row`` wrote it there;
+    ``mx_t``, ``my_t`` are not read).  With ``average`` (the second stage), the new momentum is read from ``mx_t``,
+    ``my_t`` and the results are averaged with what the outputs hold, the state at the start of the step:
+    U <- (U + U2)/2 of SSP-RK2; ``moved`` (the state's cells) marks the cells that move, and the number of cells
+    left negative or not finite is returned (0 without ``average``).  The two loops are written out: the loop
+    vectorises only when each array is read and written through one view, and with the cell's arithmetic inline.
 
     No mass crosses an interior face between two cells that hold: those fluxes are read as 0 here (the arrays keep
     them); ``hold`` is framed by cells that never hold, so that the boundary faces, which carry their side's rule
     already (:func:`boundary_faces`), are read as they are."""
     nx = hold.shape[1] - 2
     n = max(hi - lo, 0)
-    h_row = hp[j + 2, lo + 2:lo + 2 + n]  # views from lo (the loop vectorises)
-    mx_in = mxp[j + 2, lo + 2:lo + 2 + n]
-    my_in = myp[j + 2, lo + 2:lo + 2 + n]
+    r, c0 = j + 2, lo + 2
+    h_row = hp[r, c0:c0 + n]  # views from lo (the loops vectorise)
+    mx_in = mxp[r, c0:c0 + n]
+    my_in = myp[r, c0:c0 + n]
     fx = fxh[j, lo:lo + n + 1]
     fy_lo = fyh[j, lo:lo + n]
     fy_hi = fyh[j + 1, lo:lo + n]
@@ -422,33 +432,61 @@ def mass_busy_row(j, lo, hi, hp, mxp, myp, h_out, mx_out, my_out, hold, fxh, fyh
     held_right = hold[j + 1, lo + 2:lo + 2 + n]
     held_below = hold[j, lo + 1:lo + 1 + n]
     held_above = hold[j + 2, lo + 1:lo + 1 + n]
-    h_new_row = h_out[j, lo:lo + n]
-    mx_row = mx_out[j, lo:lo + n]
-    my_row = my_out[j, lo:lo + n]
+    h_to = h_out[r, c0:c0 + n]
+    mx_to = mx_out[r, c0:c0 + n]
+    my_to = my_out[r, c0:c0 + n]
     first = n
     last = -1
-    for i in range(n):
-        held_i = held[i]
-        f_l = 0.0 if held_left[i] & held_i else fx[i]
-        f_r = 0.0 if held_right[i] & held_i else fx[i + 1]
-        g_l = 0.0 if held_below[i] & held_i else fy_lo[i]
-        g_u = 0.0 if held_above[i] & held_i else fy_hi[i]
-        h_new = h_row[i] - dt * (f_r - f_l) * inv_dx - dt * (g_u - g_l) * inv_dy
-        h_new_row[i] = h_new
-        wet = h_new > eps
-        mx_new = mx_row[i] if wet else 0.0
-        my_new = my_row[i] if wet else 0.0
-        mx_row[i] = mx_new
-        my_row[i] = my_new
-        b = (h_new != h_row[i]) | (mx_new != mx_in[i]) | (my_new != my_in[i]) | (not held_i)
-        first = min(first, i if b else n)
-        last = max(last, i if b else -1)
+    bad = 0
+    if average:
+        mx_row = mx_t[r, c0:c0 + n]
+        my_row = my_t[r, c0:c0 + n]
+        moved_row = moved[j, lo:lo + n]
+        for i in range(n):
+            held_i = held[i]
+            f_l = 0.0 if held_left[i] & held_i else fx[i]
+            f_r = 0.0 if held_right[i] & held_i else fx[i + 1]
+            g_l = 0.0 if held_below[i] & held_i else fy_lo[i]
+            g_u = 0.0 if held_above[i] & held_i else fy_hi[i]
+            h_new = h_row[i] - dt * (f_r - f_l) * inv_dx - dt * (g_u - g_l) * inv_dy
+            wet = h_new > eps
+            mx_new = mx_row[i] if wet else 0.0
+            my_new = my_row[i] if wet else 0.0
+            b = (h_new != h_row[i]) | (mx_new != mx_in[i]) | (my_new != my_in[i]) | (not held_i)
+            first = min(first, i if b else n)
+            last = max(last, i if b else -1)
+            h_avg = 0.5 * (h_to[i] + h_new)
+            mx_avg = 0.5 * (mx_to[i] + mx_new)
+            my_avg = 0.5 * (my_to[i] + my_new)
+            h_to[i] = h_avg
+            mx_to[i] = mx_avg
+            my_to[i] = my_avg
+            moved_row[i] |= (mx_avg != 0.0) | (my_avg != 0.0)
+            bad += 0 if (h_avg >= 0.0) & (mx_avg - mx_avg == 0.0) & (my_avg - my_avg == 0.0) else 1
+    else:
+        for i in range(n):
+            held_i = held[i]
+            f_l = 0.0 if held_left[i] & held_i else fx[i]
+            f_r = 0.0 if held_right[i] & held_i else fx[i + 1]
+            g_l = 0.0 if held_below[i] & held_i else fy_lo[i]
+            g_u = 0.0 if held_above[i] & held_i else fy_hi[i]
+            h_new = h_row[i] - dt * (f_r - f_l) * inv_dx - dt * (g_u - g_l) * inv_dy
+            h_to[i] = h_new
+            wet = h_new > eps
+            mx_new = mx_to[i] if wet else 0.0
+            my_new = my_to[i] if wet else 0.0
+            mx_to[i] = mx_new
+            my_to[i] = my_new
+            b = (h_new != h_row[i]) | (mx_new != mx_in[i]) | (my_new != my_in[i]) | (not held_i)
+            first = min(first, i if b else n)
+            last = max(last, i if b else -1)
     if last >= 0:
         busy[j, 0] = lo + first
         busy[j, 1] = lo + last + 1
     else:
         busy[j, 0] = nx
         busy[j, 1] = 0
+    return bad
 
 
 @nb.njit(**_JIT)
@@ -506,11 +544,13 @@ def stage_time_step(dt, amax_x, amax_y, params):
 
 
 @nb.njit(**_JIT)
-def euler_stage(hp, mxp, myp, up, vp, h_out, mx_out, my_out, hold, fxh, fxm, fxn, fyh, fym, fyn, slopes,
-                speed_x, speed_y, row_speed, act, busy, dt, adaptive, params, codes, inflow, out):
-    """One friction-limited forward-Euler stage over the cells ``act`` (rows' intervals); see
-    :func:`.kernels_numpy.euler_stage`.  Writes the interval of each row's busy cells (changed or not held)
-    into ``busy``."""
+def euler_stage(hp, mxp, myp, up, vp, h_out, mx_out, my_out, mx_t, my_t, hold, fxh, fxm, fxn, fyh, fym, fyn, slopes,
+                speed_x, speed_y, row_speed, act, busy, dt, adaptive, average, moved, params, codes, inflow, out):
+    """One friction-limited forward-Euler stage over the cells ``act`` (rows' intervals) of the padded state
+    (hp, mxp, myp); see :func:`.kernels_numpy.euler_stage`.  The results go into the padded ``h_out``, ``mx_out``,
+    ``my_out`` (averaged with what they hold, with ``average``: :func:`mass_busy_row`), the new momentum passing
+    through ``mx_t``, ``my_t`` (padded).  Writes the interval of each row's busy cells (changed or not held) into
+    ``busy``; returns the step and, with ``average``, the number of bad cells."""
     fill_ghosts(hp, mxp, myp, codes, inflow)
     ny = hp.shape[0] - 4
     g_cos = params[G_COS]
@@ -534,59 +574,37 @@ def euler_stage(hp, mxp, myp, up, vp, h_out, mx_out, my_out, hold, fxh, fxm, fxn
     inv_dx = 1.0 / params[DX]
     inv_dy = 1.0 / params[DY]
     for j in range(ny):
-        cell_row(j, act[j, 0], act[j, 1], hp, mxp, myp, mx_out, my_out, hold, fxm, fxn, fym, fyn, dt, inv_dx, inv_dy,
+        cell_row(j, act[j, 0], act[j, 1], hp, mxp, myp, mx_t, my_t, hold, fxm, fxn, fym, fyn, dt, inv_dx, inv_dy,
                  g_sin, g_cos, eps, law)
     boundary_faces(act, hold, fxh, fyh, codes, inflow)
+    bad = 0
     for j in range(ny):
-        mass_busy_row(j, act[j, 0], act[j, 1], hp, mxp, myp, h_out, mx_out, my_out, hold, fxh, fyh, dt, inv_dx, inv_dy,
-                      eps, busy)
+        bad += mass_busy_row(j, act[j, 0], act[j, 1], hp, mxp, myp, h_out, mx_out, my_out, mx_t, my_t, hold, fxh, fyh,
+                             dt, inv_dx, inv_dy, eps, busy, average, moved)
     boundary_outflow(fxh, fyh, params[DX], params[DY], out)
-    return dt
+    return dt, bad
 
 
 @nb.njit(**_JIT)
-def _load(hp, mxp, myp, h, mx, my, act, params):
+def _load(hp, mxp, myp, h, mx, my):
+    """The state into the padded arrays (every cell: the first stage of a call updates every cell)."""
     for j in range(h.shape[0]):
-        _load_row(j, act[j, 0], act[j, 1], hp, mxp, myp, h, mx, my)
+        _copy_row(hp[j + 2, 2:-2], mxp[j + 2, 2:-2], myp[j + 2, 2:-2], h[j], mx[j], my[j])
+
+
+@nb.njit(**_JIT)
+def _store(h, mx, my, hp, mxp, myp):
+    """The padded arrays' cells back into the state."""
+    for j in range(h.shape[0]):
+        _copy_row(h[j], mx[j], my[j], hp[j + 2, 2:-2], mxp[j + 2, 2:-2], myp[j + 2, 2:-2])
 
 
 @nb.njit(inline="always", **_JIT)
-def _load_row(j, lo, hi, hp, mxp, myp, h, mx, my):
-    n = max(hi - lo, 0)
-    h_to, mx_to, my_to = hp[j + 2, lo + 2:lo + 2 + n], mxp[j + 2, lo + 2:lo + 2 + n], myp[j + 2, lo + 2:lo + 2 + n]
-    h_from, mx_from, my_from = h[j, lo:lo + n], mx[j, lo:lo + n], my[j, lo:lo + n]
-    for i in range(n):
+def _copy_row(h_to, mx_to, my_to, h_from, mx_from, my_from):
+    for i in range(h_to.shape[0]):
         h_to[i] = h_from[i]
         mx_to[i] = mx_from[i]
         my_to[i] = my_from[i]
-
-
-@nb.njit(**_JIT)
-def _average(h, mx, my, h1, mx1, my1, moved, act, params):
-    """U <- (U + U2)/2 over the cells ``act``, marks moving cells; returns the number of negative or
-    non-finite cells."""
-    bad = 0
-    for j in range(h.shape[0]):
-        bad += _average_row(j, act[j, 0], act[j, 1], h, mx, my, h1, mx1, my1, moved)
-    return bad
-
-
-@nb.njit(inline="always", **_JIT)
-def _average_row(j, lo, hi, h, mx, my, h1, mx1, my1, moved):
-    n = max(hi - lo, 0)
-    h_row, mx_row, my_row, moved_row = h[j, lo:lo + n], mx[j, lo:lo + n], my[j, lo:lo + n], moved[j, lo:lo + n]
-    h1_row, mx1_row, my1_row = h1[j, lo:lo + n], mx1[j, lo:lo + n], my1[j, lo:lo + n]
-    bad = 0
-    for i in range(n):
-        h_new = 0.5 * (h_row[i] + h1_row[i])
-        mx_new = 0.5 * (mx_row[i] + mx1_row[i])
-        my_new = 0.5 * (my_row[i] + my1_row[i])
-        h_row[i] = h_new
-        mx_row[i] = mx_new
-        my_row[i] = my_new
-        moved_row[i] |= (mx_new != 0.0) | (my_new != 0.0)
-        bad += 0 if (h_new >= 0.0) & (mx_new - mx_new == 0.0) & (my_new - my_new == 0.0) else 1
-    return bad
 
 
 @nb.njit(**_JIT)
@@ -599,11 +617,31 @@ def skips_quiet_cells(params, codes):
     return params.shape[0] > ACTIVE_SET and params[ACTIVE_SET] != 0.0 and not periodic
 
 
+# --- The two stages of a step, without copies ---------------------------------------------------
+# The state lives in the padded arrays (hp, mxp, myp) for the whole call of :func:`advance`: copied in at the
+# start (:func:`_load`) and out at every return (:func:`_store`), not once per stage.  The first stage reads it
+# and writes U1 into the padded (h1, mx1, my1), its new momentum passing through (mx1, my1) themselves; the
+# second stage reads U1 and writes (U + U2)/2 straight into (hp, mxp, myp) (:func:`mass_busy_row` with
+# ``average``), its new momentum passing through (up, vp): the cell variables, no longer read in that stage
+# once the sweeps are done.
+#
+# With the quiet-cell skip, what the cells outside a stage's updated ones hold must be their value:
+# * (up, vp) of the cells the second stage updated hold its momentum, not their cell variables; but those
+#   cells are updated again by the next stage (the next step's first: its updated cells contain the second
+#   stage's, which lie within QUIET_RADIUS of the first stage's busy cells), or the next call's first stage,
+#   which updates every cell, and each stage computes the cell variables of its updated cells first.
+# * (h1, mx1, my1) of a cell the first stage did not update hold its last first-stage result.  The cell has been
+#   quiet ever since: had it changed in a stage, it would be updated in the next (the updated cells of a stage
+#   contain the busy cells of the one before), so that result is its value, and (U + U)/2 = U exactly.
+# * (hp, mxp, myp) of a cell the second stage did not update keep the state: the average is over the updated
+#   cells only, as it always was.
+
+
 @nb.njit(inline="always", **_JIT)
-def heun_steps(load, stage, average, state, work, out, t, t_stop, max_steps, params, codes, inflow):
-    """The SSP-RK2 steps of :func:`advance`, with the passes ``load``, ``stage`` and ``average`` given: this
+def heun_steps(load, stage, store, state, work, out, t, t_stop, max_steps, params, codes, inflow):
+    """The SSP-RK2 steps of :func:`advance`, with the passes ``load``, ``stage`` and ``store`` given: this
     module's (one core) or :mod:`.kernels_numba_parallel`'s; ``state`` = (h, mx, my, moved), ``work`` the
-    work arrays of :func:`advance` in order."""
+    work arrays of :func:`advance` in order (see "The two stages of a step, without copies" above)."""
     h, mx, my, moved = state
     (hp, mxp, myp, up, vp, h1, mx1, my1, hold, fxh, fxm, fxn, fyh, fym, fyn, slopes, speed_x, speed_y, row_speed, spans,
      stage_out) = work
@@ -611,31 +649,34 @@ def heun_steps(load, stage, average, state, work, out, t, t_stop, max_steps, par
     act, busy1, busy2 = spans[0], spans[1], spans[2]
     skip = skips_quiet_cells(params, codes)
     all_active(act, nx)
+    load(hp, mxp, myp, h, mx, my)
     steps = 0
-    # the stages' adaptive switch as runtime values, not the literals True and False: Numba would compile the
-    # stage once for each literal (about a fifth more first compilation)
+    # the stages' adaptive and average switches as runtime values, not the literals True and False: Numba would
+    # compile the stage once for each literal (about a fifth more first compilation)
     first_stage = max_steps >= 0
     second_stage = max_steps < 0
     while t < t_stop:
         if steps >= max_steps:
+            store(h, mx, my, hp, mxp, myp)
             return t, steps, 1
-        load(hp, mxp, myp, h, mx, my, act, params)
-        dt = stage(hp, mxp, myp, up, vp, h1, mx1, my1, hold, fxh, fxm, fxn, fyh, fym, fyn, slopes, speed_x, speed_y,
-                   row_speed, act, busy1, t_stop - t, first_stage, params, codes, inflow, stage_out[:4])
+        dt, _ = stage(hp, mxp, myp, up, vp, h1, mx1, my1, mx1, my1, hold, fxh, fxm, fxn, fyh, fym, fyn, slopes,
+                      speed_x, speed_y, row_speed, act, busy1, t_stop - t, first_stage, second_stage, moved, params,
+                      codes, inflow, stage_out[:4])
         if skip:
             expand_busy(busy1, busy1, act, nx)
-        load(hp, mxp, myp, h1, mx1, my1, act, params)
-        stage(hp, mxp, myp, up, vp, h1, mx1, my1, hold, fxh, fxm, fxn, fyh, fym, fyn, slopes, speed_x, speed_y,
-              row_speed, act, busy2, dt, second_stage, params, codes, inflow, stage_out[4:])
+        _, bad = stage(h1, mx1, my1, up, vp, hp, mxp, myp, up, vp, hold, fxh, fxm, fxn, fyh, fym, fyn, slopes,
+                       speed_x, speed_y, row_speed, act, busy2, dt, second_stage, first_stage, moved, params, codes,
+                       inflow, stage_out[4:])
         if skip:
             expand_busy(busy1, busy2, act, nx)
-        bad = average(h, mx, my, h1, mx1, my1, moved, act, params)
         for s in range(4):
             out[s] += 0.5 * dt * (stage_out[s] + stage_out[4 + s])
         steps += 1
         t = t_stop if dt >= t_stop - t else t + dt
         if bad > 0:
+            store(h, mx, my, hp, mxp, myp)
             return t, steps, 2
+    store(h, mx, my, hp, mxp, myp)
     return t, steps, 0
 
 
@@ -646,17 +687,17 @@ def advance(h, mx, my, moved, hp, mxp, myp, up, vp, h1, mx1, my1, hold, fxh, fxm
     ``spans`` (3, ny, 2) the intervals of the updated cells and of each stage's busy cells)."""
     work = (hp, mxp, myp, up, vp, h1, mx1, my1, hold, fxh, fxm, fxn, fyh, fym, fyn, slopes, speed_x, speed_y,
             row_speed, spans, stage_out)  # one argument: an inlined call takes at most 30
-    return heun_steps(_load, euler_stage, _average, (h, mx, my, moved), work, out, t, t_stop, max_steps, params, codes,
+    return heun_steps(_load, euler_stage, _store, (h, mx, my, moved), work, out, t, t_stop, max_steps, params, codes,
                       inflow)
 
 
 def work_arrays(shape: tuple[int, int], *, parallel: bool = False) -> tuple:
-    """The work arrays of :func:`advance` after (h, mx, my, moved): padded state and variables, stage
+    """The work arrays of :func:`advance` after (h, mx, my, moved): padded state and variables, padded first-stage
     results, hold flags, fluxes, slope rows (one set per block of rows for the parallel kernel), face
     speeds, each face row's largest speed, the updated and busy intervals of each row, stage outflow."""
     ny, nx = shape
     padded = [np.zeros((ny + 4, nx + 4)) for _ in range(5)]
-    stage = [np.zeros((ny, nx)) for _ in range(3)]
+    stage = [np.zeros((ny + 4, nx + 4)) for _ in range(3)]  # padded: the second stage's input
     hold = np.zeros((ny + 2, nx + 2), dtype=np.bool_)  # framed by cells that never hold (mass_busy_row)
     fx = [np.zeros((ny, nx + 1)) for _ in range(3)]
     fy = [np.zeros((ny + 1, nx)) for _ in range(3)]

@@ -18,7 +18,7 @@ from ..numba_cache import prefer_passive_openmp
 from ..solver.cell_physics import law_constants
 from ..solver.kernels_numpy import DX, EPS, G_COS, G_SIN, RECON, SCHEME
 from .kernels_numba import (
-    _average_row, _load_row, boundary_faces, boundary_outflow, cell_row, cell_variables_span, fill_ghosts, heun_steps,
+    _copy_row, boundary_faces, boundary_outflow, cell_row, cell_variables_span, fill_ghosts, heun_steps,
     mass_busy_row, stage_theta, stage_time_step, x_sweep_row, y_sweep_rows,
 )
 from .kernels_numpy import DY, THREADS
@@ -84,8 +84,8 @@ def cell_variables(hp, mxp, myp, up, vp, act, eps, recon, threads):
 
 
 @nb.njit(**_JIT)
-def euler_stage(hp, mxp, myp, up, vp, h_out, mx_out, my_out, hold, fxh, fxm, fxn, fyh, fym, fyn, slopes,
-                speed_x, speed_y, row_speed, act, busy, dt, adaptive, params, codes, inflow, out):
+def euler_stage(hp, mxp, myp, up, vp, h_out, mx_out, my_out, mx_t, my_t, hold, fxh, fxm, fxn, fyh, fym, fyn, slopes,
+                speed_x, speed_y, row_speed, act, busy, dt, adaptive, average, moved, params, codes, inflow, out):
     """One friction-limited forward-Euler stage over the cells ``act``; see :func:`.kernels_numba.euler_stage`.
 
     ``slopes`` is (blocks, 3, 4, nx + 4): the slope rows and scratch of each block."""
@@ -122,35 +122,30 @@ def euler_stage(hp, mxp, myp, up, vp, h_out, mx_out, my_out, hold, fxh, fxm, fxn
     inv_dy = 1.0 / params[DY]
     for p in nb.prange(ny):
         j = _interleaved(p, ny, threads)
-        cell_row(j, act[j, 0], act[j, 1], hp, mxp, myp, mx_out, my_out, hold, fxm, fxn, fym, fyn, dt, inv_dx, inv_dy,
+        cell_row(j, act[j, 0], act[j, 1], hp, mxp, myp, mx_t, my_t, hold, fxm, fxn, fym, fyn, dt, inv_dx, inv_dy,
                  g_sin, g_cos, eps, law)
     boundary_faces(act, hold, fxh, fyh, codes, inflow)
-    for p in nb.prange(ny):
-        j = _interleaved(p, ny, threads)
-        mass_busy_row(j, act[j, 0], act[j, 1], hp, mxp, myp, h_out, mx_out, my_out, hold, fxh, fyh, dt, inv_dx,
-                      inv_dy, eps, busy)
-    boundary_outflow(fxh, fyh, params[DX], params[DY], out)
-    return dt
-
-
-@nb.njit(**_JIT)
-def _load(hp, mxp, myp, h, mx, my, act, params):
-    ny = h.shape[0]
-    threads = _threads(params)
-    for p in nb.prange(ny):
-        j = _interleaved(p, ny, threads)
-        _load_row(j, act[j, 0], act[j, 1], hp, mxp, myp, h, mx, my)
-
-
-@nb.njit(**_JIT)
-def _average(h, mx, my, h1, mx1, my1, moved, act, params):
-    ny = h.shape[0]
-    threads = _threads(params)
     bad = 0
     for p in nb.prange(ny):
         j = _interleaved(p, ny, threads)
-        bad += _average_row(j, act[j, 0], act[j, 1], h, mx, my, h1, mx1, my1, moved)
-    return bad
+        bad += mass_busy_row(j, act[j, 0], act[j, 1], hp, mxp, myp, h_out, mx_out, my_out, mx_t, my_t, hold, fxh, fyh,
+                             dt, inv_dx, inv_dy, eps, busy, average, moved)
+    boundary_outflow(fxh, fyh, params[DX], params[DY], out)
+    return dt, bad
+
+
+@nb.njit(**_JIT)
+def _load(hp, mxp, myp, h, mx, my):
+    """The state into the padded arrays (:func:`.kernels_numba._load`), rows in parallel."""
+    for j in nb.prange(h.shape[0]):
+        _copy_row(hp[j + 2, 2:-2], mxp[j + 2, 2:-2], myp[j + 2, 2:-2], h[j], mx[j], my[j])
+
+
+@nb.njit(**_JIT)
+def _store(h, mx, my, hp, mxp, myp):
+    """The padded arrays' cells back into the state, rows in parallel."""
+    for j in nb.prange(h.shape[0]):
+        _copy_row(h[j], mx[j], my[j], hp[j + 2, 2:-2], mxp[j + 2, 2:-2], myp[j + 2, 2:-2])
 
 
 @nb.njit(**_SERIAL)
@@ -160,5 +155,5 @@ def advance(h, mx, my, moved, hp, mxp, myp, up, vp, h1, mx1, my1, hold, fxh, fxm
     slope rows of each block of rows (:func:`.kernels_numba.work_arrays`)."""
     work = (hp, mxp, myp, up, vp, h1, mx1, my1, hold, fxh, fxm, fxn, fyh, fym, fyn, slopes, speed_x, speed_y,
             row_speed, spans, stage_out)  # one argument: an inlined call takes at most 30
-    return heun_steps(_load, euler_stage, _average, (h, mx, my, moved), work, out, t, t_stop, max_steps, params, codes,
+    return heun_steps(_load, euler_stage, _store, (h, mx, my, moved), work, out, t, t_stop, max_steps, params, codes,
                       inflow)
