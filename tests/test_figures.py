@@ -259,3 +259,39 @@ def test_beyond_figure_scripts_exit_2_on_a_user_error(tmp_path, capsys):
     assert exc.value.code == 2
     err = capsys.readouterr().err
     assert err.startswith("error: no source-run measurements") and "Traceback" not in err
+
+
+FIGURE_SCRIPT_CALLS = {  # a figure script's main, called with the arguments before --out
+    "paper figure": lambda argv: __import__("retrogressive.figures._common", fromlist=["main"]).main(
+        lambda *a, **k: [], "fig07", argv),
+    "beyond.deposits": lambda argv: __import__("retrogressive.figures.beyond.deposits", fromlist=["main"]).main(argv),
+    "beyond.channel": lambda argv: __import__("retrogressive.figures.beyond.channel", fromlist=["main"]).main(argv),
+    "beyond.plan_view": lambda argv: __import__("retrogressive.figures.beyond._point2d", fromlist=["main"]).main(
+        lambda *a, **k: [], "plan_view", ["run.nc", *argv]),
+    "beyond.sweep_speed": lambda argv: __import__("retrogressive.figures.beyond._sweep", fromlist=["main"]).main(
+        lambda *a, **k: [], "sweep_speed", ["sweep.nc", *argv]),
+    "beyond.erosion_deposition": lambda argv: __import__(
+        "retrogressive.figures.beyond.erosion_deposition", fromlist=["main"]).main(["map.nc", *argv]),
+}
+
+
+@pytest.mark.parametrize("script", sorted(FIGURE_SCRIPT_CALLS))
+def test_figure_scripts_never_create_a_chain_of_missing_folders(tmp_path, capsys, script):
+    """--out of a figure script passes the output guard first, as reproduce's does (issue 20: outputs never
+    create folders): a missing parent is named, status 2, nothing is made and nothing is computed."""
+    target = tmp_path / "missing" / "deeper"
+    with pytest.raises(SystemExit) as exc:
+        FIGURE_SCRIPT_CALLS[script](["--out", str(target)])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert f"the folder {str(tmp_path / 'missing')!r} does not exist" in err and "Traceback" not in err
+    assert not (tmp_path / "missing").exists()
+
+
+@pytest.mark.parametrize("script", ["beyond.plan_view", "beyond.sweep_speed"])
+def test_figure_scripts_default_out_is_made_in_an_empty_folder(tmp_path, monkeypatch, script):
+    """With no --out, the scripts whose files go straight into --out write into retrogressive-output/figures,
+    whose root the guard checks and makes (one level) and whose figures folder is made inside it."""
+    monkeypatch.chdir(tmp_path)
+    FIGURE_SCRIPT_CALLS[script]([])
+    assert (tmp_path / "retrogressive-output").is_dir()

@@ -162,4 +162,5 @@ def test_figure_command_line_refuses_an_unwritable_folder(tiny_run, tmp_path, ca
     blocker.write_text("")
     with pytest.raises(SystemExit) as exc:
         _point2d.main(centreline.make, centreline.NAME, [str(tiny_run), "--out", str(blocker / "sub")])
-    assert exc.value.code == 2 and capsys.readouterr().err.startswith("error: cannot write into --out")
+    err = capsys.readouterr().err
+    assert exc.value.code == 2 and err.startswith("error: --out") and f"{str(blocker)!r} is not a folder" in err

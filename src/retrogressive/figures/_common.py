@@ -373,7 +373,7 @@ def main(make: Callable[..., list[Path]], name: str, argv: Sequence[str] | None 
     """``python -m retrogressive.figures.figNN [--out DIR] [--quick] [--force]``: files go to DIR/subdir."""
     parser = argparse.ArgumentParser(prog=f"python -m retrogressive.figures.{name}",
                                      description=f"Draw {name} of Russell et al. (2019) (PNG and PDF).")
-    parser.add_argument("--out", default="retrogressive-output", help="output folder (default: %(default)s)")
+    parser.add_argument("--out", default=DEFAULT_OUT, help="output folder (default: %(default)s)")
     parser.add_argument("--quick", action="store_true", help="coarse grids (seconds)")
     parser.add_argument("--force", action="store_true", help="recompute cached simulations")
     args = parser.parse_args(argv)
@@ -382,11 +382,29 @@ def main(make: Callable[..., list[Path]], name: str, argv: Sequence[str] | None 
                                                   force=args.force))
 
 
+DEFAULT_OUT = "retrogressive-output"
+"""The figure scripts' default output folder (``reproduce``'s too); by default files go into its ``figures``."""
+
+
+def out_folders(value: str | None, subdir: str = "figures") -> tuple[str, Path]:
+    """For a figure script whose files go straight into ``--out``: (the folder the output guard checks, the folder
+    the files go to).  ``--out DIR`` gives (DIR, DIR); no ``--out`` gives the default root and the folder
+    ``subdir`` inside it, which is made there, as ``reproduce`` makes its own folders inside its ``--out``."""
+    if value is not None:
+        return value, Path(value)
+    return DEFAULT_OUT, Path(DEFAULT_OUT) / subdir
+
+
 def write_and_list(parser: argparse.ArgumentParser, out: str, make_call: Callable[[], list[Path]]) -> None:
     """The end of a figure script's command line: ``make_call()`` draws into the folder ``out``; print the paths
-    it returns.  A user error exits with status 2 and one line, an ``out`` that cannot be written too, and
-    Ctrl-C with 130: no traceback."""
+    it returns.  ``out`` is checked first by the output guard, as ``reproduce --out`` is: an existing writable
+    folder, or one new folder inside an existing one (outputs never create a chain of missing folders).  A user
+    error exits with status 2 and one line, an ``out`` that cannot be written too, and Ctrl-C with 130: no
+    traceback."""
+    from ..contract.guard import check_output_dir
+
     try:
+        check_output_dir(out)
         paths = make_call()
     except RetrogressiveError as exc:
         parser.exit(2, f"error: {exc}\n")

@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from ...errors import ConfigError, RetrogressiveError
-from .._common import _intact, same_parameters, warn_damaged, write_and_list
+from .._common import DEFAULT_OUT, _intact, out_folders, same_parameters, warn_damaged, write_and_list
 
 
 @dataclass(frozen=True)
@@ -211,9 +211,10 @@ def main(make, name: str, argv=None, *, keyword: str = "run", what: str = "2-D r
     parser = argparse.ArgumentParser(prog=f"python -m retrogressive.figures.beyond.{name}",
                                      description=f"Draw {name} from a {what}.")
     parser.add_argument("file", help=f"netCDF {what}")
-    parser.add_argument("--out", default=f"retrogressive-output/{subdir}", help="output folder (default: %(default)s)")
+    parser.add_argument("--out", default=None, help=f"output folder (default: {DEFAULT_OUT}/{subdir})")
     args = parser.parse_args(argv)
-    write_and_list(parser, args.out, lambda: make(Path(args.out), **{keyword: args.file}))
+    checked, out = out_folders(args.out, subdir)
+    write_and_list(parser, checked, lambda: make(out, **{keyword: args.file}))
 
 
 def front_onset(ds) -> float:

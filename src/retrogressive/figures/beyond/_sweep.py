@@ -12,7 +12,7 @@ import numpy as np
 from ...errors import ConfigError
 from ...friction.hysteretic import HystereticFriction
 from ...sweep.dataset import outcome_names
-from .._common import write_and_list
+from .._common import DEFAULT_OUT, out_folders, write_and_list
 
 
 def load_sweep(path) -> tuple:
@@ -61,6 +61,7 @@ def main(make: Callable[..., list[Path]], name: str, argv: Sequence[str] | None 
     parser = argparse.ArgumentParser(prog=f"python -m retrogressive.figures.beyond.{name}",
                                      description=f"Draw {name} (PNG and PDF) from a sweep file.")
     parser.add_argument("sweep", help="netCDF file written by `retrogressive sweep`")
-    parser.add_argument("--out", default="retrogressive-output/figures", help="output folder (default: %(default)s)")
+    parser.add_argument("--out", default=None, help=f"output folder (default: {DEFAULT_OUT}/figures)")
     args = parser.parse_args(argv)
-    write_and_list(parser, args.out, lambda: make(Path(args.out), sweep=args.sweep))
+    checked, out = out_folders(args.out)
+    write_and_list(parser, checked, lambda: make(out, sweep=args.sweep))

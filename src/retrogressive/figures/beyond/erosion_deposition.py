@@ -23,8 +23,8 @@ from typing import Sequence
 import numpy as np
 from matplotlib.colors import Normalize
 
-from ...errors import ConfigError, RetrogressiveError
-from .._common import FULL_WIDTH, RED, mm, new_figure, paper_style, rad, save
+from ...errors import ConfigError
+from .._common import DEFAULT_OUT, FULL_WIDTH, RED, mm, new_figure, out_folders, paper_style, rad, save, write_and_list
 
 NAME = "erosion_deposition"
 MOVIE = "movie_erosion_deposition"
@@ -236,17 +236,18 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser = argparse.ArgumentParser(prog=f"python -m retrogressive.figures.beyond.{NAME}",
                                      description="Draw the erosion-deposition figure and movie from a map file.")
     parser.add_argument("map", help="netCDF file written by studies/erosion_deposition_map.py --out")
-    parser.add_argument("--out", default="retrogressive-output/figures", help="output folder (default: %(default)s)")
+    parser.add_argument("--out", default=None, help=f"output folder (default: {DEFAULT_OUT}/figures)")
     parser.add_argument("--no-movie", action="store_true")
     args = parser.parse_args(argv)
-    try:
-        paths = make(Path(args.out), map_path=args.map)
+    checked, out = out_folders(args.out)
+
+    def draw() -> list[Path]:
+        paths = make(out, map_path=args.map)
         if not args.no_movie:
-            paths += make_movie(Path(args.out), map_path=args.map)
-    except RetrogressiveError as exc:
-        parser.exit(2, f"error: {exc}\n")
-    for p in paths:
-        print(p)
+            paths += make_movie(out, map_path=args.map)
+        return paths
+
+    write_and_list(parser, checked, draw)
 
 
 if __name__ == "__main__":  # pragma: no cover
