@@ -50,6 +50,14 @@ def test_limiter_option_reaches_the_netcdf_file(tmp_path):
     assert res.returncode == 0, res.stderr
     with xr.open_dataset(out) as ds:
         assert ds.attrs["limiter"] == "superbee" and "superbee" in ds.attrs["scheme"]
+        assert "limiter_theta" not in ds.attrs  # superbee has no theta: no value that looks like one used
+    s = json.loads(res.stdout)
+    assert s["limiter"] == "superbee" and s["limiter_theta"] is None and "no theta" in s["limiter_theta_reason"]
+    jsonschema = pytest.importorskip("jsonschema")
+    from importlib import resources
+
+    schema = json.loads((resources.files("retrogressive.contract") / "schemas" / "simulate2d.json").read_text())
+    jsonschema.Draft202012Validator(schema).validate(s)
 
 
 def test_table_output_names_the_outcome_and_the_planar_speed(tmp_path):

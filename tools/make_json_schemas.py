@@ -86,8 +86,8 @@ KEYS: K = {
                     "2001); docs/howto/choose_scheme.md."),
     "reconstruction": ({"type": "string", "enum": ["primitive", "conservative"]},
                        "Variables the MUSCL reconstruction limits: primitive (h and u) or conservative (h and hu)."),
-    "limiter_theta": (NUMBER, "theta of the generalised minmod limiter, in [1, 2], dimensionless (2-D with "
-                              "limiter superbee: unused)."),
+    "limiter_theta": (QUANTITY, "theta of the generalised minmod limiter, in [1, 2], dimensionless; null (with "
+                                "limiter_theta_reason) for the 2-D superbee limiter, which has none."),
     "cfl": (NUMBER, "Courant number of the time step, dimensionless."),
     "backend": ({"type": "string", "enum": ["numba", "numba-parallel", "numpy"]},
                 "Kernel backend that ran: the requested one, or numpy where a law of one's own could not be "

@@ -232,6 +232,8 @@ class PointFailureCase:
             attrs["bed"] = self.bed
         if o.limiter != "minmod":  # issue 22; absent with the default, so those files are unchanged
             attrs["limiter"] = o.limiter
+            attrs.pop("limiter_theta")  # superbee has no theta
+            attrs.pop("limiter_theta_reason")
         if o.viscous:  # issue 14; absent when off, so the inviscid files are unchanged
             from .solver.viscous import viscous_coefficient
 
@@ -467,8 +469,10 @@ def run_point_case(case: PointFailureCase = PointFailureCase(), *, out: str | os
         from .io.cf import flag_attributes
 
         summary = analysed.summary()
+        no_theta = summary["limiter_theta"] is None  # superbee: the file omits limiter_theta (see attributes())
         attrs = _file_attrs(case, result.status) | {
-            k: v for k, v in summary.items() if k not in ("output", "cells_x", "cells_y", "dx", "dy", "angle_deg", "h0")}
+            k: v for k, v in summary.items() if k not in ("output", "cells_x", "cells_y", "dx", "dy", "angle_deg", "h0")
+            and not (no_theta and k.startswith("limiter_theta"))}
         variables = _track_variables(track) | _avalanche_variables(case, result, avalanche) | {
             "mobilised": (("y", "x"), result.moved,  # stored as int8 (FieldStream): flag_values of that type
                           flag_attributes(np.int8, ("never_moved", "moved"),

@@ -356,11 +356,16 @@ class SolverOptions:
 
 def numerics_summary(options: SolverOptions, backend_run: str, *, two_d: bool = False) -> dict:
     """The numerical configuration under the keys that a run's netCDF attributes and its JSON summary share: the
-    flux scheme, the reconstruction and its limiter's θ, the Courant number, and ``backend_run`` (the netCDF
+    flux scheme, the reconstruction and its limiter's θ (None, with ``limiter_theta_reason``, for a limiter without
+    one; the netCDF attributes then omit both), the Courant number, and ``backend_run`` (the netCDF
     attributes give the requested backend, the JSON the one that ran: numpy after a fallback); with ``two_d``
     (the JSON of a 2-D run) also the limiter's kind and the time-step rule."""
+    from ..contract.jsonout import missing
+
+    theta = ({"limiter_theta": options.limiter_theta} if options.limiter == "minmod" else
+             missing("limiter_theta", f"the {options.limiter} limiter has no theta"))
     out = {"scheme_name": options.scheme, "reconstruction": options.reconstruction,
-           "limiter_theta": options.limiter_theta, "cfl": options.cfl, "backend": backend_run or options.backend}
+           **theta, "cfl": options.cfl, "backend": backend_run or options.backend}
     if two_d:
         out |= {"limiter": options.limiter, "step_rule": options.step_rule}
     return out
