@@ -275,9 +275,6 @@ def threaded(args, cells: int) -> None:
     from retrogressive.solver2d.kernels_numpy import THREADS
 
     most = args.threads
-    if most > numba.config.NUMBA_NUM_THREADS:
-        raise SystemExit(f"error: --threads {most}: Numba has only {numba.config.NUMBA_NUM_THREADS} threads here "
-                         "(NUMBA_NUM_THREADS)")
     numba.set_num_threads(most)  # the work arrays' slope blocks are sized for the most threads, as the kernel's
     problem, state, params, work = setup(args.n, parallel=True)
     passes = make_passes(problem, state, params, work, parallel=True)
@@ -335,6 +332,12 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     if args.n < 8:
         ap.error("--n must be >= 8 (the 2 mm hole of the point failure needs a few cells on the 60 mm plane)")
+    if args.threads:
+        import numba
+
+        if args.threads > numba.config.NUMBA_NUM_THREADS:
+            ap.error(f"--threads {args.threads}: Numba has {numba.config.NUMBA_NUM_THREADS} threads here "
+                     f"(NUMBA_NUM_THREADS); give 1 to {numba.config.NUMBA_NUM_THREADS}")
     cells = args.n * args.n
     print(f"# {B.uptime_line()}")
     print(f"# {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}; command: python benchmarks/profile_stages2d.py "

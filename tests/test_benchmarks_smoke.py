@@ -290,3 +290,20 @@ def test_bench_startup_runs(tmp_path):
     assert {"--help", "simulate", "simulate2d", "python", "import numba"} <= set(figures)
     assert figures["simulate"]["overhead_wall_median_s"] > 0 and "stepping_median_s" not in figures["python"]
     assert "import numba" in proc.stdout
+
+
+def test_profile_stages2d_accounts_for_the_whole_step(tmp_path):
+    """Every pass of a step, the stage passes twice and the copies in and out once per call, summed against the full
+    advance (the one-core mode: a few seconds; the --threads mode compiles parallel drivers, so only its refusal of
+    more threads than Numba has is run here)."""
+    proc = run_script([str(BENCH / "profile_stages2d.py"), "--n", "16", "--reps", "1", "--repeats", "1", "--steps", "2"],
+                      cwd=tmp_path)
+    rows = {line.split("|")[1].strip(): line for line in proc.stdout.splitlines() if line.startswith("| ")}
+    for name in ("cell_variables", "x_sweep", "y_sweep", "cell_row", "mass_busy", "mass_busy_average", "load", "store",
+                 "outflow", "time_step", "expand_busy"):
+        assert name in rows, name
+    assert rows["x_sweep"].split("|")[3].strip() == "2" and rows["load"].split("|")[3].strip() == "0.5"
+    assert "**sum of the passes, one step**" in rows and "**full `advance`** (2 steps in one call)" in rows
+    bad = subprocess.run([sys.executable, str(BENCH / "profile_stages2d.py"), "--n", "16", "--threads", "4096"],
+                         cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert bad.returncode == 2 and "--threads 4096" in bad.stderr and "Traceback" not in bad.stderr
