@@ -1,10 +1,13 @@
-"""A/B of two checkouts' one-core 2-D kernels in the same run (issue 22): the flowing layer at N x N.
+"""A/B of two checkouts' 2-D kernels in the same run (issue 22): the flowing layer at N x N.
 
     python benchmarks/ab_kernels2d.py --base /path/to/other/src [--n 500] [--rounds 5]
+    python benchmarks/ab_kernels2d.py --base /path/to/other/src --backend numba-parallel --n 1000   # two cores
 
-Each round times ``steps`` steps of this checkout's ``kernels_numba.advance`` and of the other checkout's
-(imported in a subprocess, so that both packages can be called ``retrogressive``), alternately; the figure is
-the median over rounds of the ratio of CPU seconds (base / this), robust on a loaded machine.
+Each round times ``steps`` steps of this checkout's ``kernels_numba.advance`` (``--backend numba``, one core) and
+of the other checkout's (imported in a subprocess, so that both packages can be called ``retrogressive``),
+alternately, one process running at a time; the figure is the median over rounds of the ratio of CPU seconds
+(base / this), robust on a loaded machine.  With ``--backend numba-parallel`` (all of Numba's threads) the ratio
+is of wall seconds (CPU seconds would count every thread), so it needs the cores free.
 """
 
 from __future__ import annotations
@@ -25,16 +28,16 @@ sys.path.insert(0, {bench!r})
 import _bench2d as B
 n, steps, rounds = {n}, {steps}, {rounds}
 problem, h, mx, my = B.flowing_state(B.PointFailureSetup(n))
-timer = B.KernelTimer(problem, h, mx, my, "numba")
+timer = B.KernelTimer(problem, h, mx, my, {backend!r})
 for line in sys.stdin:
     wall, info = timer.time(steps)
     print(json.dumps({{"wall": wall, "cpu": info["cpu_s"]}}), flush=True)
 """
 
 
-def child(src: str, n: int, steps: int, rounds: int) -> subprocess.Popen:
+def child(src: str, n: int, steps: int, rounds: int, backend: str = "numba") -> subprocess.Popen:
     env = dict(os.environ, PYTHONPATH=src)
-    code = CHILD.format(bench=str(HERE), n=n, steps=steps, rounds=rounds)
+    code = CHILD.format(bench=str(HERE), n=n, steps=steps, rounds=rounds, backend=backend)
     return subprocess.Popen([sys.executable, "-c", code], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
                             env=env)
 
@@ -45,10 +48,13 @@ def main() -> int:
     ap.add_argument("--n", type=int, default=500)
     ap.add_argument("--steps", type=int, default=40)
     ap.add_argument("--rounds", type=int, default=5)
+    ap.add_argument("--backend", choices=["numba", "numba-parallel"], default="numba",
+                    help="the one-core kernel (CPU seconds; the default) or the parallel one (wall seconds)")
     args = ap.parse_args()
     this = str(HERE.parent / "src")
-    procs = {"base": child(args.base, args.n, args.steps, args.rounds), "this": child(this, args.n, args.steps,
-                                                                                      args.rounds)}
+    procs = {name: child(src, args.n, args.steps, args.rounds, args.backend)
+             for name, src in (("base", args.base), ("this", this))}
+    clock = "cpu" if args.backend == "numba" else "wall"
     out = {k: [] for k in procs}
     for _ in range(args.rounds):
         for name, p in procs.items():
@@ -59,12 +65,14 @@ def main() -> int:
         p.stdin.close()
         p.wait()
     cells = args.n * args.n * args.steps
-    ratios = sorted(b["cpu"] / t["cpu"] for b, t in zip(out["base"], out["this"]))
-    print(f"# {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}; load {os.getloadavg()[0]:.2f}")
+    ratios = sorted(b[clock] / t[clock] for b, t in zip(out["base"], out["this"]))
+    unit = "CPU-second" if clock == "cpu" else "second (wall)"
+    print(f"# {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}; load {os.getloadavg()[0]:.2f}; backend "
+          f"{args.backend}, {args.n} x {args.n}, {args.steps} steps, {args.rounds} rounds")
     for name in procs:
-        cpu = sorted(r["cpu"] for r in out[name])[len(out[name]) // 2]
-        print(f"{name}: median {cells / cpu / 1e6:.1f} M cell-updates per CPU-second")
-    print(f"speed-up this / base (CPU seconds, median of rounds): {ratios[len(ratios) // 2]:.3f}; per round "
+        sec = sorted(r[clock] for r in out[name])[len(out[name]) // 2]
+        print(f"{name}: median {cells / sec / 1e6:.1f} M cell-updates per {unit}")
+    print(f"speed-up this / base ({clock} seconds, median of rounds): {ratios[len(ratios) // 2]:.3f}; per round "
           f"{', '.join(f'{r:.3f}' for r in ratios)}")
     return 0
 
