@@ -15,7 +15,9 @@ container (``perf stat -e instructions true`` says "not supported").
 
 The state is the layer flowing everywhere of ``bench_solver2d.py`` (no cell quiet), so every pass does its full
 work.  The passes are those of one SSP-RK2 step of :func:`retrogressive.solver2d.kernels_numba.advance`, in
-order, each called from Python on the same arrays (one call per pass per repetition, through a small compiled
+order (``ghost_variables``: the cell variables of the ghost cells, those of the other cells come with the state
+from the mass pass of the stage before, or from ``load`` at the start of a call), each called from Python on the
+same arrays (one call per pass per repetition, through a small compiled
 loop over the rows; the call overhead is negligible next to N² cells): the stage passes (twice per step) and
 the step's own (the copies of the state into the padded arrays, the average of the two stages, the quiet-cell
 intervals, the outflow sums, the time step).  The table gives each pass per cell and per call, how many times a
@@ -40,7 +42,7 @@ import numpy as np
 
 import _bench2d as B
 
-STAGE_PASSES = ("ghosts", "cell_variables", "x_sweep", "y_sweep", "cell_row", "boundary_faces", "outflow")
+STAGE_PASSES = ("ghosts", "ghost_variables", "x_sweep", "y_sweep", "cell_row", "boundary_faces", "outflow")
 PASSES = STAGE_PASSES + ("mass_busy", "mass_busy_average", "time_step", "expand_busy", "load", "store")
 
 
@@ -86,11 +88,11 @@ def _serial_drivers(K):
 
     @nb.njit
     def mass(ny, nx, hp, mxp, myp, h1, mx1, my1, mx_t, my_t, hold, fxh, fyh, dt, inv_dx, inv_dy, eps, busy, average,
-             moved):
+             moved, up, vp, recon):
         bad = 0
         for j in range(ny):
             bad += K.mass_busy_row(j, 0, nx, hp, mxp, myp, h1, mx1, my1, mx_t, my_t, hold, fxh, fyh, dt, inv_dx,
-                                   inv_dy, eps, busy, average, moved)
+                                   inv_dy, eps, busy, average, moved, up, vp, recon)
         return bad
 
     @nb.njit
@@ -144,12 +146,12 @@ def _parallel_drivers(K, P):
 
     @nb.njit(**jit)
     def mass(ny, nx, hp, mxp, myp, h1, mx1, my1, mx_t, my_t, hold, fxh, fyh, dt, inv_dx, inv_dy, eps, busy, average,
-             moved, threads):
+             moved, up, vp, recon, threads):
         bad = 0
         for p in nb.prange(ny):
             j = P._interleaved(p, ny, threads)
             bad += K.mass_busy_row(j, 0, nx, hp, mxp, myp, h1, mx1, my1, mx_t, my_t, hold, fxh, fyh, dt, inv_dx,
-                                   inv_dy, eps, busy, average, moved)
+                                   inv_dy, eps, busy, average, moved, up, vp, recon)
         return bad
 
     @nb.njit(**jit)
@@ -190,7 +192,7 @@ def make_passes(problem, state, params, work, parallel: bool):
         d = _serial_drivers(K)
         return {
             **common,
-            "cell_variables": lambda: K.cell_variables(hp, mxp, myp, up, vp, act, eps, recon),
+            "ghost_variables": lambda: K.cell_variables(hp, mxp, myp, up, vp, eps, recon),
             "x_sweep": lambda: d["x_sweep"](ny, nx, hp, up, vp, slopes[0], fxh, fxm, fxn, speed_x, theta, g_cos, eps,
                                             scheme, recon),
             "y_sweep": lambda: K.y_sweep_rows(0, ny + 1, act, hp, up, vp, slopes, fyh, fym, fyn, speed_y,
@@ -198,12 +200,12 @@ def make_passes(problem, state, params, work, parallel: bool):
             "cell_row": lambda: d["cells"](ny, nx, hp, mxp, myp, mx1, my1, hold, fxm, fxn, fym, fyn, dt, inv_dx,
                                            inv_dy, g_sin, g_cos, eps, law),
             "mass_busy": lambda: d["mass"](ny, nx, hp, mxp, myp, h1, mx1, my1, mx1, my1, hold, fxh, fyh, dt, inv_dx,
-                                           inv_dy, eps, busy, False, moved),
+                                           inv_dy, eps, busy, False, moved, up, vp, recon),
             # the second stage's: from (h1, mx1, my1), averaged into (hp, mxp, myp), through (up, vp)
             "mass_busy_average": lambda: d["mass"](ny, nx, h1, mx1, my1, hp, mxp, myp, up, vp, hold, fxh, fyh, dt,
-                                                   inv_dx, inv_dy, eps, busy, True, moved),
+                                                   inv_dx, inv_dy, eps, busy, True, moved, up, vp, recon),
             "time_step": lambda: d["time_step"](row_speed, ny, params),
-            "load": lambda: K._load(hp, mxp, myp, h, mx, my),
+            "load": lambda: K._load(hp, mxp, myp, h, mx, my, up, vp, params),
             "store": lambda: K._store(h, mx, my, hp, mxp, myp),
         }
     d = _parallel_drivers(K, P)
@@ -213,7 +215,7 @@ def make_passes(problem, state, params, work, parallel: bool):
 
     return {
         **common,
-        "cell_variables": lambda: P.cell_variables(hp, mxp, myp, up, vp, act, eps, recon, threads()),
+        "ghost_variables": lambda: K.cell_variables(hp, mxp, myp, up, vp, eps, recon),
         "x_sweep": lambda: d["x_sweep"](ny, nx, hp, up, vp, slopes, fxh, fxm, fxn, speed_x, theta, g_cos, eps, scheme,
                                         recon, threads()),
         "y_sweep": lambda: d["y_sweep"](ny, act, hp, up, vp, slopes, fyh, fym, fyn, speed_y, row_speed[1], theta,
@@ -221,11 +223,11 @@ def make_passes(problem, state, params, work, parallel: bool):
         "cell_row": lambda: d["cells"](ny, nx, hp, mxp, myp, mx1, my1, hold, fxm, fxn, fym, fyn, dt, inv_dx, inv_dy,
                                        g_sin, g_cos, eps, law, threads()),
         "mass_busy": lambda: d["mass"](ny, nx, hp, mxp, myp, h1, mx1, my1, mx1, my1, hold, fxh, fyh, dt, inv_dx,
-                                       inv_dy, eps, busy, False, moved, threads()),
+                                       inv_dy, eps, busy, False, moved, up, vp, recon, threads()),
         "mass_busy_average": lambda: d["mass"](ny, nx, h1, mx1, my1, hp, mxp, myp, up, vp, hold, fxh, fyh, dt, inv_dx,
-                                               inv_dy, eps, busy, True, moved, threads()),
+                                               inv_dy, eps, busy, True, moved, up, vp, recon, threads()),
         "time_step": lambda: d["time_step"](row_speed, ny, params),
-        "load": lambda: P._load(hp, mxp, myp, h, mx, my),
+        "load": lambda: P._load(hp, mxp, myp, h, mx, my, up, vp, params),
         "store": lambda: P._store(h, mx, my, hp, mxp, myp),
     }
 

@@ -299,7 +299,7 @@ def test_profile_stages2d_accounts_for_the_whole_step(tmp_path):
     proc = run_script([str(BENCH / "profile_stages2d.py"), "--n", "16", "--reps", "1", "--repeats", "1", "--steps", "2"],
                       cwd=tmp_path)
     rows = {line.split("|")[1].strip(): line for line in proc.stdout.splitlines() if line.startswith("| ")}
-    for name in ("cell_variables", "x_sweep", "y_sweep", "cell_row", "mass_busy", "mass_busy_average", "load", "store",
+    for name in ("ghost_variables", "x_sweep", "y_sweep", "cell_row", "mass_busy", "mass_busy_average", "load", "store",
                  "outflow", "time_step", "expand_busy"):
         assert name in rows, name
     assert rows["x_sweep"].split("|")[3].strip() == "2" and rows["load"].split("|")[3].strip() == "0.5"

@@ -168,8 +168,9 @@ def cell_variables_span(hp, mxp, myp, up, vp, r, c0, c1, eps, recon):
 
 
 @nb.njit(**_JIT)
-def cell_variables(hp, mxp, myp, up, vp, act, eps, recon):
-    """Cell variables of the ghost cells and of the updated cells of every row."""
+def cell_variables(hp, mxp, myp, up, vp, eps, recon):
+    """Cell variables of the ghost cells (those of the other cells come with the state: :func:`_load`,
+    :func:`mass_busy_row`)."""
     rows, cols = hp.shape
     for r in (0, 1, rows - 2, rows - 1):
         cell_variables_span(hp, mxp, myp, up, vp, r, 0, cols, eps, recon)
@@ -177,8 +178,6 @@ def cell_variables(hp, mxp, myp, up, vp, act, eps, recon):
         r = j + 2
         cell_variables_span(hp, mxp, myp, up, vp, r, 0, 2, eps, recon)
         cell_variables_span(hp, mxp, myp, up, vp, r, cols - 2, cols, eps, recon)
-        if act[j, 1] > act[j, 0]:
-            cell_variables_span(hp, mxp, myp, up, vp, r, act[j, 0] + 2, act[j, 1] + 2, eps, recon)
 
 
 @nb.njit(inline="always", **_JIT)
@@ -403,7 +402,7 @@ def cell_row(j, lo, hi, hp, mxp, myp, mx_out, my_out, hold, fxm, fxn, fym, fyn, 
 
 @nb.njit(**_JIT)
 def mass_busy_row(j, lo, hi, hp, mxp, myp, h_out, mx_out, my_out, mx_t, my_t, hold, fxh, fyh, dt, inv_dx, inv_dy,
-                  eps, busy, average, moved):
+                  eps, busy, average, moved, up, vp, recon):
     """New thickness of the cells [lo, hi) of row j (the momentum of :func:`cell_row` zeroed where h is left at or
     below ε), and busy[j] = the interval of those that changed or do not hold.
 
@@ -412,7 +411,9 @@ def mass_busy_row(j, lo, hi, hp, mxp, myp, h_out, mx_out, my_out, mx_t, my_t, ho
     ``mx_t``, ``my_t`` are not read).  With ``average`` (the second stage), the new momentum is read from ``mx_t``,
     ``my_t`` and the results are averaged with what the outputs hold, the state at the start of the step:
     U <- (U + U2)/2 of SSP-RK2; ``moved`` (the state's cells) marks the cells that move, and the number of cells
-    left negative or not finite is returned (0 without ``average``).  The two loops are written out: the loop
+    left negative or not finite is returned (0 without ``average``).  Then the cell variables of the results go
+    into (up, vp), for the next stage, from the row just written (in cache; ``mx_t``, ``my_t`` may be (up, vp),
+    read before).  The two loops are written out: the loop
     vectorises only when each array is read and written through one view, and with the cell's arithmetic inline.
 
     No mass crosses an interior face between two cells that hold: those fluxes are read as 0 here (the arrays keep
@@ -486,6 +487,7 @@ def mass_busy_row(j, lo, hi, hp, mxp, myp, h_out, mx_out, my_out, mx_t, my_t, ho
     else:
         busy[j, 0] = nx
         busy[j, 1] = 0
+    cell_variables_span(h_out, mx_out, my_out, up, vp, r, c0, c0 + n, eps, recon)
     return bad
 
 
@@ -560,7 +562,7 @@ def euler_stage(hp, mxp, myp, up, vp, h_out, mx_out, my_out, mx_t, my_t, hold, f
     law = law_constants(params)
     scheme = int(params[SCHEME])
     recon = int(params[RECON])
-    cell_variables(hp, mxp, myp, up, vp, act, eps, recon)
+    cell_variables(hp, mxp, myp, up, vp, eps, recon)
     ax = 0.0
     for j in range(ny):
         if act[j, 1] > act[j, 0]:
@@ -580,16 +582,20 @@ def euler_stage(hp, mxp, myp, up, vp, h_out, mx_out, my_out, mx_t, my_t, hold, f
     bad = 0
     for j in range(ny):
         bad += mass_busy_row(j, act[j, 0], act[j, 1], hp, mxp, myp, h_out, mx_out, my_out, mx_t, my_t, hold, fxh, fyh,
-                             dt, inv_dx, inv_dy, eps, busy, average, moved)
+                             dt, inv_dx, inv_dy, eps, busy, average, moved, up, vp, recon)
     boundary_outflow(fxh, fyh, params[DX], params[DY], out)
     return dt, bad
 
 
 @nb.njit(**_JIT)
-def _load(hp, mxp, myp, h, mx, my):
-    """The state into the padded arrays (every cell: the first stage of a call updates every cell)."""
+def _load(hp, mxp, myp, h, mx, my, up, vp, params):
+    """The state into the padded arrays, and its cell variables into (up, vp) (every cell: the first stage of a
+    call updates every cell)."""
+    eps = params[EPS]
+    recon = int(params[RECON])
     for j in range(h.shape[0]):
         _copy_row(hp[j + 2, 2:-2], mxp[j + 2, 2:-2], myp[j + 2, 2:-2], h[j], mx[j], my[j])
+        cell_variables_span(hp, mxp, myp, up, vp, j + 2, 2, h.shape[1] + 2, eps, recon)
 
 
 @nb.njit(**_JIT)
@@ -626,10 +632,10 @@ def skips_quiet_cells(params, codes):
 # once the sweeps are done.
 #
 # With the quiet-cell skip, what the cells outside a stage's updated ones hold must be their value:
-# * (up, vp) of the cells the second stage updated hold its momentum, not their cell variables; but those
-#   cells are updated again by the next stage (the next step's first: its updated cells contain the second
-#   stage's, which lie within QUIET_RADIUS of the first stage's busy cells), or the next call's first stage,
-#   which updates every cell, and each stage computes the cell variables of its updated cells first.
+# * (up, vp) hold the cell variables of the state a stage reads: :func:`_load` computes them for every cell,
+#   and each stage's mass pass, for the cells it updated, from its results (after the second stage has read its
+#   momentum from them); a stage computes those of the ghost cells only.  A cell a stage did not update keeps its
+#   value (below), and so its cell variables.
 # * (h1, mx1, my1) of a cell the first stage did not update hold its last first-stage result.  The cell has been
 #   quiet ever since: had it changed in a stage, it would be updated in the next (the updated cells of a stage
 #   contain the busy cells of the one before), so that result is its value, and (U + U)/2 = U exactly.
@@ -649,7 +655,7 @@ def heun_steps(load, stage, store, state, work, out, t, t_stop, max_steps, param
     act, busy1, busy2 = spans[0], spans[1], spans[2]
     skip = skips_quiet_cells(params, codes)
     all_active(act, nx)
-    load(hp, mxp, myp, h, mx, my)
+    load(hp, mxp, myp, h, mx, my, up, vp, params)
     steps = 0
     # the stages' adaptive and average switches as runtime values, not the literals True and False: Numba would
     # compile the stage once for each literal (about a fifth more first compilation)

@@ -18,7 +18,7 @@ from ..numba_cache import prefer_passive_openmp
 from ..solver.cell_physics import law_constants
 from ..solver.kernels_numpy import DX, EPS, G_COS, G_SIN, RECON, SCHEME
 from .kernels_numba import (
-    _copy_row, boundary_faces, boundary_outflow, cell_row, cell_variables_span, fill_ghosts, heun_steps,
+    _copy_row, boundary_faces, boundary_outflow, cell_row, cell_variables, cell_variables_span, fill_ghosts, heun_steps,
     mass_busy_row, stage_theta, stage_time_step, x_sweep_row, y_sweep_rows,
 )
 from .kernels_numpy import DY, THREADS
@@ -69,18 +69,6 @@ def _threads(params):
     return np.int64(params[THREADS]) if params.shape[0] > THREADS else np.int64(1)
 
 
-@nb.njit(**_JIT)
-def cell_variables(hp, mxp, myp, up, vp, act, eps, recon, threads):
-    rows, cols = hp.shape
-    for r in (0, 1, rows - 2, rows - 1):
-        cell_variables_span(hp, mxp, myp, up, vp, r, 0, cols, eps, recon)
-    for p in nb.prange(rows - 4):
-        j = _interleaved(p, rows - 4, threads)
-        r = j + 2
-        cell_variables_span(hp, mxp, myp, up, vp, r, 0, 2, eps, recon)
-        cell_variables_span(hp, mxp, myp, up, vp, r, cols - 2, cols, eps, recon)
-        if act[j, 1] > act[j, 0]:
-            cell_variables_span(hp, mxp, myp, up, vp, r, act[j, 0] + 2, act[j, 1] + 2, eps, recon)
 
 
 @nb.njit(**_JIT)
@@ -99,7 +87,7 @@ def euler_stage(hp, mxp, myp, up, vp, h_out, mx_out, my_out, mx_t, my_t, hold, f
     scheme = int(params[SCHEME])
     recon = int(params[RECON])
     threads = _threads(params)
-    cell_variables(hp, mxp, myp, up, vp, act, eps, recon, threads)
+    cell_variables(hp, mxp, myp, up, vp, eps, recon)  # the ghost cells' (serial: four cells a row)
     parts = slopes.shape[0]
     rows = _blocks(ny, parts)
     faces = _blocks(ny + 1, parts)
@@ -129,16 +117,19 @@ def euler_stage(hp, mxp, myp, up, vp, h_out, mx_out, my_out, mx_t, my_t, hold, f
     for p in nb.prange(ny):
         j = _interleaved(p, ny, threads)
         bad += mass_busy_row(j, act[j, 0], act[j, 1], hp, mxp, myp, h_out, mx_out, my_out, mx_t, my_t, hold, fxh, fyh,
-                             dt, inv_dx, inv_dy, eps, busy, average, moved)
+                             dt, inv_dx, inv_dy, eps, busy, average, moved, up, vp, recon)
     boundary_outflow(fxh, fyh, params[DX], params[DY], out)
     return dt, bad
 
 
 @nb.njit(**_JIT)
-def _load(hp, mxp, myp, h, mx, my):
-    """The state into the padded arrays (:func:`.kernels_numba._load`), rows in parallel."""
+def _load(hp, mxp, myp, h, mx, my, up, vp, params):
+    """The state and its cell variables into the padded arrays (:func:`.kernels_numba._load`), rows in parallel."""
+    eps = params[EPS]
+    recon = int(params[RECON])
     for j in nb.prange(h.shape[0]):
         _copy_row(hp[j + 2, 2:-2], mxp[j + 2, 2:-2], myp[j + 2, 2:-2], h[j], mx[j], my[j])
+        cell_variables_span(hp, mxp, myp, up, vp, j + 2, 2, h.shape[1] + 2, eps, recon)
 
 
 @nb.njit(**_JIT)
