@@ -168,16 +168,23 @@ def cell_variables_span(hp, mxp, myp, up, vp, r, c0, c1, eps, recon):
 
 
 @nb.njit(**_JIT)
+def row_cell_variables(hp, mxp, myp, up, vp, r, c0, c1, eps, recon):
+    """:func:`cell_variables_span` as a function of its own: the passes that need it call this one compiled copy
+    (inlined into each, its two loops made the first compilation about a sixth longer)."""
+    cell_variables_span(hp, mxp, myp, up, vp, r, c0, c1, eps, recon)
+
+
+@nb.njit(**_JIT)
 def cell_variables(hp, mxp, myp, up, vp, eps, recon):
     """Cell variables of the ghost cells (those of the other cells come with the state: :func:`_load`,
     :func:`mass_busy_row`)."""
     rows, cols = hp.shape
     for r in (0, 1, rows - 2, rows - 1):
-        cell_variables_span(hp, mxp, myp, up, vp, r, 0, cols, eps, recon)
+        row_cell_variables(hp, mxp, myp, up, vp, r, 0, cols, eps, recon)
     for j in range(rows - 4):
         r = j + 2
-        cell_variables_span(hp, mxp, myp, up, vp, r, 0, 2, eps, recon)
-        cell_variables_span(hp, mxp, myp, up, vp, r, cols - 2, cols, eps, recon)
+        row_cell_variables(hp, mxp, myp, up, vp, r, 0, 2, eps, recon)
+        row_cell_variables(hp, mxp, myp, up, vp, r, cols - 2, cols, eps, recon)
 
 
 @nb.njit(inline="always", **_JIT)
@@ -487,7 +494,7 @@ def mass_busy_row(j, lo, hi, hp, mxp, myp, h_out, mx_out, my_out, mx_t, my_t, ho
     else:
         busy[j, 0] = nx
         busy[j, 1] = 0
-    cell_variables_span(h_out, mx_out, my_out, up, vp, r, c0, c0 + n, eps, recon)
+    row_cell_variables(h_out, mx_out, my_out, up, vp, r, c0, c0 + n, eps, recon)
     return bad
 
 
@@ -595,7 +602,7 @@ def _load(hp, mxp, myp, h, mx, my, up, vp, params):
     recon = int(params[RECON])
     for j in range(h.shape[0]):
         _copy_row(hp[j + 2, 2:-2], mxp[j + 2, 2:-2], myp[j + 2, 2:-2], h[j], mx[j], my[j])
-        cell_variables_span(hp, mxp, myp, up, vp, j + 2, 2, h.shape[1] + 2, eps, recon)
+        row_cell_variables(hp, mxp, myp, up, vp, j + 2, 2, h.shape[1] + 2, eps, recon)
 
 
 @nb.njit(**_JIT)

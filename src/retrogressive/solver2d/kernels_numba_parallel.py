@@ -18,8 +18,8 @@ from ..numba_cache import prefer_passive_openmp
 from ..solver.cell_physics import law_constants
 from ..solver.kernels_numpy import DX, EPS, G_COS, G_SIN, RECON, SCHEME
 from .kernels_numba import (
-    _copy_row, boundary_faces, boundary_outflow, cell_row, cell_variables, cell_variables_span, fill_ghosts, heun_steps,
-    mass_busy_row, stage_theta, stage_time_step, x_sweep_row, y_sweep_rows,
+    _copy_row, boundary_faces, boundary_outflow, cell_row, cell_variables, fill_ghosts, heun_steps,
+    mass_busy_row, row_cell_variables, stage_theta, stage_time_step, x_sweep_row, y_sweep_rows,
 )
 from .kernels_numpy import DY, THREADS
 
@@ -129,7 +129,7 @@ def _load(hp, mxp, myp, h, mx, my, up, vp, params):
     recon = int(params[RECON])
     for j in nb.prange(h.shape[0]):
         _copy_row(hp[j + 2, 2:-2], mxp[j + 2, 2:-2], myp[j + 2, 2:-2], h[j], mx[j], my[j])
-        cell_variables_span(hp, mxp, myp, up, vp, j + 2, 2, h.shape[1] + 2, eps, recon)
+        row_cell_variables(hp, mxp, myp, up, vp, j + 2, 2, h.shape[1] + 2, eps, recon)
 
 
 @nb.njit(**_JIT)
