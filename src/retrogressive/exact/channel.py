@@ -305,8 +305,9 @@ class ChannelProblem:
     def solve_flux(self, Q: float, profile_points: int = 101) -> ChannelSolution:
         """The channel of volume flux Q (m³/s).
 
-        Q(H) → ∞ as H → H_min (the width grows without bound) and → 0 as H → h_start, so every flux has a
-        channel; Q(H) need not be monotone in between, and a flux may have up to three thicknesses.  The one
+        Q(H) → ∞ as H → H_min (the width grows without bound) and → 0 as H → h_start, so above ζ3 every flux
+        has a channel; at or below ζ3 (h_start infinite) Q(H) has a positive minimum and a smaller flux has none
+        (null with a reason); Q(H) need not be monotone in between, and a flux may have up to three thicknesses.  The one
         returned is the thinnest (the widest channel, on the branch that reaches H_min); the others are in
         ``other_thicknesses``.  Above the flux of the widest channel solved directly (gap 1e-9, where H equals
         H_min to 1e-9 relative), the channel is that one with its central plateau (u = u_c, to 1e-8) made
@@ -337,7 +338,18 @@ class ChannelProblem:
             if sign[k + 1] == 0:
                 continue
             roots.append(brentq(lambda H: self.flux(H) - Q, Hs[k], Hs[k + 1], xtol=1e-18, rtol=1e-15, maxiter=200))
+        if not roots and Q < qs[-1] and math.isfinite(hi):
+            # a flux below the curve's last point (H within 1e-6 of h_start): Q(h_start) = 0 closes the bracket
+            roots.append(brentq(lambda H: self.flux(H) - Q, Hs[-1], hi, xtol=1e-18, rtol=1e-15, maxiter=200))
+        if not roots:  # below zeta3 (h_start infinite) Q(H) has a positive minimum: smaller fluxes have no channel
+            low = int(np.argmin(qs))
+            return self.none(f"no steady channel carries a flux of {Q:.6g} m^3/s at {math.degrees(self.zeta):.6g} deg: "
+                             f"the smallest flux found is about {qs[low]:.3g} m^3/s (thickness "
+                             f"{Hs[low] * 1e3:.4g} mm)")
         sol = self.solve_thickness(roots[0], profile_points)
+        if sol.reason and roots[0] >= hi * (1.0 - 1e-14):
+            return self.none(f"flux {Q:.6g} m^3/s is too small to resolve: its channel's thickness equals h_start = "
+                             f"{hi * 1e3:.6g} mm to double precision (Q -> 0 as H -> h_start)")
         return replace(sol, other_thicknesses=tuple(roots[1:]))
 
     def none(self, reason: str) -> ChannelSolution:

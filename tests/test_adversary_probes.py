@@ -1,0 +1,58 @@
+"""Probes of the package as a demanding user and as an adversary would try it (the developers' guide: bad
+input, unusual targets, edge values), one test per bug they found.  Every test takes seconds."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from retrogressive.cli.app import main as cli
+
+FAST_2D = ("--cells-x", "16", "--cells-y", "8", "--t-end", "0.005")
+
+
+def invoke(*args, cwd=None):
+    old = os.getcwd()
+    if cwd is not None:
+        os.chdir(cwd)
+    try:
+        return CliRunner().invoke(cli, [str(a) for a in args], catch_exceptions=False)
+    finally:
+        os.chdir(old)
+
+
+def one_error_line(result, *words):
+    assert result.exit_code == 2, result.output
+    lines = [line for line in result.output.splitlines() if line.strip()]
+    assert len(lines) == 1 and lines[0].startswith("error: "), result.output
+    for word in words:
+        assert word in lines[0], lines[0]
+    return lines[0]
+
+
+# =========================================================================== channel: a small flux
+@pytest.mark.parametrize("angle", ["22", "24"])
+def test_channel_flux_below_zeta3_has_no_channel_instead_of_a_traceback(angle):
+    """At or below zeta3 h_start is infinite and Q(H) has a positive minimum: an ordinary flux of 0.05 cm3/s
+    had no root and `channel --flux` died with IndexError."""
+    res = invoke("channel", "--angle", angle, "--flux", "0.05cm3/s", "--json")
+    assert res.exit_code == 0, res.output
+    data = json.loads(res.output)
+    assert data["thickness"] is None and "smallest flux" in data["thickness_reason"]
+
+
+def test_channel_flux_too_small_to_resolve_above_zeta3():
+    """Above zeta3 Q -> 0 as H -> h_start: a flux below the sampled curve is bracketed by h_start itself."""
+    res = invoke("channel", "--angle", "28", "--flux", "1e-14cm3/s", "--json")  # 1e-20 m^3/s
+    assert res.exit_code == 0, res.output
+    data = json.loads(res.output)
+    assert data["thickness"] == pytest.approx(data["h_start"], rel=1e-9) and data["width"] > 0
+    res = invoke("channel", "--angle", "28", "--flux", "1e-30cm3/s", "--json")
+    assert res.exit_code == 0, res.output
+    data = json.loads(res.output)
+    assert data["thickness"] is None and "too small to resolve" in data["thickness_reason"]
