@@ -56,3 +56,39 @@ def test_channel_flux_too_small_to_resolve_above_zeta3():
     assert res.exit_code == 0, res.output
     data = json.loads(res.output)
     assert data["thickness"] is None and "too small to resolve" in data["thickness_reason"]
+
+
+# =========================================================================== reproduce: files of another program
+@pytest.mark.parametrize("where", ["report.html", "figures/fig07.png", "movies/movie05.gif", "comparison.json"])
+def test_reproduce_refuses_to_replace_a_foreign_file_before_any_work(tmp_path, where):
+    """`reproduce --out DIR` into a folder holding the user's own report.html or figures/fig07.png replaced
+    them silently (every other command refuses a foreign file)."""
+    import time
+
+    target = tmp_path / where
+    target.parent.mkdir(exist_ok=True)
+    target.write_bytes(b"my own work")
+    (tmp_path / "notes.txt").write_text("other files of the folder are no concern")
+    start = time.perf_counter()
+    for extra in ((), ("--paper-only",), ("--material", "glass_ballotini_2019")):
+        one_error_line(invoke("reproduce", "--quick", *extra, "--out", tmp_path), str(target),
+                       "not written by retrogressive")
+    assert time.perf_counter() - start < 10  # refused before the simulation
+    assert target.read_bytes() == b"my own work" and not (tmp_path / "data").exists()
+
+
+def test_check_folder_contents_accepts_own_files_and_refuses_links(tmp_path):
+    from retrogressive.contract.guard import MARKER, check_folder_contents
+    from retrogressive.errors import OutputError
+
+    (tmp_path / "figures").mkdir()
+    (tmp_path / "figures" / "fig06.png").write_bytes(b"\x89PNG " + MARKER)
+    (tmp_path / "figures" / ".fig06.png.123-ab.tmp").write_bytes(b"a temporary")
+    check_folder_contents(tmp_path, files=("report.html",), folders=("figures", "movies"))
+    os.symlink(tmp_path / "elsewhere.html", tmp_path / "report.html")
+    with pytest.raises(OutputError, match="symbolic link"):
+        check_folder_contents(tmp_path, files=("report.html",), folders=("figures",))
+    (tmp_path / "report.html").unlink()
+    (tmp_path / "movies").write_text("a file where a folder goes")
+    with pytest.raises(OutputError, match="must be a folder"):
+        check_folder_contents(tmp_path, folders=("movies",))

@@ -13,6 +13,11 @@ import click
 
 from ._common import UnitCommand, material_option
 
+REPORT_FILES = ("report.html", "report.json", "comparison.json")
+REDRAWN_FOLDERS = ("figures", "movies")
+"""What every call rewrites in OUT: a file of another program there is refused before any work (data/ is the
+cache, checked by its SHA-256 and recomputed)."""
+
 
 @click.command("reproduce", cls=UnitCommand)
 @click.option("--out", "out_dir", type=click.Path(file_okay=False),
@@ -39,12 +44,14 @@ def reproduce_command(out_dir: Path, quick: bool, paper_only: bool, force: bool,
     figure and the value exactly as printed, and (b) consistency checks of our reconstruction of
     the paper's missing Table 1, labelled as such; OUT/comparison.json holds both, one entry per row.
 
-    What is kept: the simulation and the fig. 13 maps in OUT/data are cached and reused by the
+    A file in OUT/figures, OUT/movies or at OUT/report.* that another program wrote is refused before
+    any work (move it away or choose another --out).  What is kept: the simulation and the fig. 13 maps in OUT/data are cached and reused by the
     next call (each file carries a SHA-256 of its data; a damaged or foreign file is named and
     recomputed).  Every file is written atomically, so Ctrl-C (exit status 130) leaves each one
     either complete or as it was; the figures, movies and report are redrawn on every call.
     """
     from ..figures.reproduction import reproduce
+    from ..contract.guard import check_folder_contents
     from ..io import OutputLock, check_output_dir
     from ..io.atomic import interrupt_once
 
@@ -52,6 +59,7 @@ def reproduce_command(out_dir: Path, quick: bool, paper_only: bool, force: bool,
         _reproduce_material(out_dir, material, data_file, quick, force, as_json, progress)
         return
     out_dir = check_output_dir(out_dir)
+    check_folder_contents(out_dir, files=REPORT_FILES, folders=REDRAWN_FOLDERS)
     with OutputLock(out_dir, inside=True), interrupt_once():
         page = reproduce(out_dir, quick=quick, force=force, progress=progress, paper_only=paper_only)
     report = json.loads((page.parent / "report.json").read_text(encoding="utf-8"))
@@ -76,6 +84,7 @@ def _reproduce_material(out_dir, material, data_file, quick, force, as_json, pro
     from ..figures.reproduction import reproduce_material
     from ..fitting_data import load_material_data
     from ..friction import HystereticFriction
+    from ..contract.guard import check_folder_contents
     from ..io import OutputLock, check_output_dir
     from ..io.atomic import interrupt_once
     from ..io.material import resolve_material
@@ -86,6 +95,7 @@ def _reproduce_material(out_dir, material, data_file, quick, force, as_json, pro
                           f"give a preset or a FILE.toml (a Python law of one's own works with wave, bounds and simulate)")
     data = load_material_data(data_file) if data_file is not None else None
     out_dir = check_output_dir(out_dir)
+    check_folder_contents(out_dir, files=REPORT_FILES, folders=REDRAWN_FOLDERS)
     with OutputLock(out_dir, inside=True), interrupt_once():
         page = reproduce_material(out_dir, law, data=data, data_file=data_file, quick=quick, force=force,
                                   progress=progress)

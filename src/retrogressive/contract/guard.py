@@ -44,6 +44,7 @@ from ..errors import OutputError
 
 __all__ = [
     "PRODUCER_ATTRIBUTE", "MARKER", "is_own_file", "check_output_file", "check_output_dir", "check_parent",
+    "check_folder_contents",
     "OutputLock", "atomic_path", "temporary_beside", "remove_stale_temporaries", "deferred_interrupts",
     "interrupt_once", "interrupt_requested", "raise_interrupt", "quiet_unraisable", "StopOnInterrupt",
 ]
@@ -172,6 +173,35 @@ def check_output_dir(path: str | os.PathLike, *, what: str = "--out", force: boo
         except OSError as exc:
             raise OutputError(f"{what}: cannot create the folder {text!r}: {exc.strerror or exc}") from None
     return folder
+
+
+def check_folder_contents(folder: str | os.PathLike, *, files: tuple[str, ...] = (), folders: tuple[str, ...] = (),
+                          what: str = "--out") -> None:
+    """Refuse, before any work, an output folder that holds a file of another program where a command writes.
+
+    ``files`` are names inside ``folder`` that the command (re)writes; ``folders`` are subfolders whose every
+    file it may redraw (``reproduce``'s figures/ and movies/).  Each that exists must be a regular file that
+    this package wrote (:func:`is_own_file`); anything else is an :class:`OutputError` naming it, and nothing
+    is written.  The caches a command recomputes itself (``reproduce``'s data/) are not checked here.
+    """
+    folder = Path(folder)
+    candidates = [folder / name for name in files]
+    for sub in folders:
+        path = folder / sub
+        if path.is_symlink() or (path.exists() and not path.is_dir()):
+            raise OutputError(f"{what} {str(folder)!r}: {str(path)!r} must be a folder (this command writes into "
+                              f"it); remove it or choose another {what}")
+        if path.is_dir():
+            candidates += sorted(p for p in path.iterdir() if not p.name.startswith("."))
+    for path in candidates:
+        if not (path.exists() or path.is_symlink()):
+            continue
+        if path.is_symlink() or not path.is_file():
+            kind = "a symbolic link" if path.is_symlink() else "not a regular file"
+            raise OutputError(f"{what} {str(folder)!r}: {str(path)!r} is {kind}; remove it or choose another {what}")
+        if not is_own_file(path):
+            raise OutputError(f"{what} {str(folder)!r}: {str(path)!r} was not written by retrogressive and would be "
+                              f"replaced; move it away or choose another {what}")
 
 
 # ------------------------------------------------------------------------------------ the lock
