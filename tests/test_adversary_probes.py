@@ -92,3 +92,34 @@ def test_check_folder_contents_accepts_own_files_and_refuses_links(tmp_path):
     (tmp_path / "movies").write_text("a file where a folder goes")
     with pytest.raises(OutputError, match="must be a folder"):
         check_folder_contents(tmp_path, folders=("movies",))
+
+
+# =========================================================================== "1 mm" in two words, everywhere
+def test_signed_positions_take_their_unit_as_a_separate_word(tmp_path):
+    """--source-centre and --release-y (positions that may be negative) were plain text: `--release-y -1 mm`
+    took "mm" for the CONFIG argument ("config file 'mm' does not exist"), although "1 mm" works for every
+    other dimensioned option (issue 20)."""
+    out = tmp_path / "a.nc"
+    res = invoke("simulate2d", *FAST_2D, "--source-flux", "0.5cm3/s", "--source-centre", "-1", "mm", "--out", out,
+                 "--json")
+    assert res.exit_code == 0, res.output
+    res = invoke("simulate2d", *FAST_2D, "--release", "cap", "--release-volume", "0.2cm3", "--release-radius", "3mm",
+                 "--release-y", "-1", "mm", "--out", out, "--json")
+    assert res.exit_code == 0, res.output
+    assert json.loads(res.output)["release_y"] == pytest.approx(-1e-3)
+    one_error_line(invoke("simulate2d", *FAST_2D, "--source-flux", "0.5cm3/s", "--source-centre", "1", "--out", out),
+                   "--source-centre", "needs a unit")
+    one_error_line(invoke("simulate2d", *FAST_2D, "--release", "cap", "--release-volume", "0.2cm3", "--release-radius",
+                          "3mm", "--release-y", "1e300 mm", "--out", out), "--release-y", "physical range")
+
+
+def test_sweep_h0_takes_its_unit_as_a_separate_word(tmp_path):
+    from retrogressive.contract.clitypes import join_unit_words
+    from retrogressive.cli.sweep import sweep_command
+
+    assert join_unit_words(sweep_command, ["--h0", "1", "mm", "cfg.toml"]) == ["--h0", "1 mm", "cfg.toml"]
+    assert join_unit_words(sweep_command, ["--h0", "0.4mm:1.6mm:3", "mm"]) == ["--h0", "0.4mm:1.6mm:3", "mm"]
+    res = invoke("sweep", "--angles", "27.5", "--h0", "1", "mm", "--cells", "50", "--t-end", "0.01", "--workers", "0",
+                 "--out", tmp_path / "s.nc", "--json")
+    assert res.exit_code == 0, res.output
+    assert json.loads(res.output)["points"] == 1

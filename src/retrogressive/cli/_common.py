@@ -37,6 +37,8 @@ LENGTH = QuantityType("thickness")
 """A positive thickness: ``1mm``, ``1 mm``, ``0.1cm``, ``0.001m``, ``950um``; a bare number means mm.  Returns metres."""
 DOMAIN_LENGTH = QuantityType("length")
 """A positive domain length (chute length, layer end, width, position, radius) WITH its unit.  Returns metres."""
+SIGNED_LENGTH = QuantityType("length", positive=False)
+"""A position that may be negative or zero (a cross-slope y), WITH its unit: ``-2mm``, ``'-2 mm'``, ``0mm``.  Returns metres."""
 SPEED = QuantityType("speed")
 """A speed with a unit (m/s, cm/s, mm/s); a bare number means cm/s.  Returns m/s, sign kept."""
 TIME = QuantityType("time")

@@ -11,7 +11,7 @@ import click
 from ..errors import ConfigError, SimulationBlowUp
 from ..solver.problem import LIMITERS, VISCOUS_FORMS
 from ..contract.clitypes import QuantityType
-from ._common import ANGLE, DOMAIN_LENGTH, LENGTH, TIME, UnitCommand, display_degrees, is_own_law, json_record, \
+from ._common import ANGLE, DOMAIN_LENGTH, LENGTH, SIGNED_LENGTH, TIME, UnitCommand, display_degrees, is_own_law, json_record, \
     material_option, note_compiling, user_law_errors, bed_fields, check_source_values, release_case_fields
 
 
@@ -53,7 +53,7 @@ from ._common import ANGLE, DOMAIN_LENGTH, LENGTH, TIME, UnitCommand, display_de
                    "width (3.6), (3.9) unless --source-thickness is given.")
 @click.option("--source-width", type=DOMAIN_LENGTH, default=None,
               help="Width of the source's gate across the slope, WITH a unit [default: the whole width].")
-@click.option("--source-centre", default=None,
+@click.option("--source-centre", type=SIGNED_LENGTH, default=None,
               help="y of the gate's centre, WITH a unit (may be negative or 0mm) [default: 0mm, the centreline].")
 @click.option("--source-thickness", type=LENGTH, default=None,
               help="Thickness of the incoming flow (a bare number means mm) [default: the steady uniform flow's].")
@@ -68,7 +68,7 @@ from ._common import ANGLE, DOMAIN_LENGTH, LENGTH, TIME, UnitCommand, display_de
               help="The released volume WITH its unit, e.g. 0.2cm3 or 200mm3 (units m3, cm3, mm3).")
 @click.option("--release-x", type=DOMAIN_LENGTH, default=None,
               help="Downslope position of the release's centre, WITH a unit [default: 15mm].")
-@click.option("--release-y", default=None,
+@click.option("--release-y", type=SIGNED_LENGTH, default=None,
               help="Cross-slope position of the release's centre, WITH a unit (may be negative) [default: 0mm].")
 @click.option("--release-radius", type=DOMAIN_LENGTH, default=None, help="Radius of a cap, WITH a unit.")
 @click.option("--release-length", type=DOMAIN_LENGTH, default=None,
@@ -141,10 +141,6 @@ def simulate2d_command(config, angle, h0, length, width, cells_x, cells_y, t_end
     if radius is not None:
         pert = replace(pert, radius=radius)
     changes["perturbation"] = pert
-    if release_y is not None:
-        from ..contract.units import parse_quantity
-
-        release_y = parse_quantity(release_y, "length", name="--release-y", positive=False)
     release_fields = release_case_fields(case, release, {
         "volume": release_volume, "x": release_x, "y": release_y, "radius": release_radius,
         "length": release_length, "width": release_width, "speed": release_speed}, dims=2)
@@ -228,9 +224,7 @@ def _source_and_bed_2d(case, changes, *, source_flux, source_width, source_centr
     source = case.source
     shaping = {"width": source_width, "centre": None, "thickness": source_thickness, "cutoff": source_cutoff}
     if source_centre is not None:
-        from ..contract.units import parse_quantity
-
-        shaping["centre"] = parse_quantity(source_centre, "length", name="--source-centre", positive=False)
+        shaping["centre"] = source_centre
     if source_flux is None and source is None and any(v is not None for v in shaping.values()):
         raise ConfigError("--source-width, --source-centre, --source-thickness and --source-cutoff need --source-flux")
     check_source_values(source_flux, source_cutoff, flux_unit="m3/s", example="0.5cm3/s")

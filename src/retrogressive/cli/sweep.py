@@ -8,6 +8,7 @@ from pathlib import Path
 import click
 
 from ..errors import ConfigError
+from ..contract.clitypes import QuantityText
 from ._common import TIME, UnitCommand, emit, fmt_cm_s, fmt_mm, material_option
 
 DEFAULT_ANGLES = "24:30:13"
@@ -19,7 +20,7 @@ DEFAULT_H0 = "0.4mm:1.6mm:13"
 @click.option("--angles", default=None, metavar="START:STOP:N",
               help=f"Slope angles in degrees, N points from START to STOP (both included), or one angle "
                    f"[default: {DEFAULT_ANGLES}].")
-@click.option("--h0", "h0", default=None, metavar="START:STOP:N",
+@click.option("--h0", "h0", type=QuantityText("thickness", "START:STOP:N"), default=None,
               help=f"Static layer thicknesses, N points from START to STOP, e.g. 0.4mm:1.6mm:13 (a bare number means "
                    f"mm, as for every thickness) [default: {DEFAULT_H0}].")
 @click.option("--cells", type=int, default=None, help="Grid cells of every run [default: the config's, or 2000: "

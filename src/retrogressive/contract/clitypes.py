@@ -2,7 +2,8 @@
 
 ``QuantityType(kind)`` converts an option value with :func:`~retrogressive.contract.units.parse_quantity`.
 ``UnitCommand`` (and ``UnitGroup``) let a value and its unit be two shell words: ``--h0 1 mm`` is read
-as ``--h0 "1 mm"``.  A word is joined only when the option takes a quantity, its value is a bare
+as ``--h0 "1 mm"``.  A word is joined only when the option takes a quantity (a :class:`QuantityType`, or
+a :class:`QuantityText` such as a sweep axis), its value is a bare
 number, and the next word is exactly one of that kind's units, so a positional argument (a file
 name, a command) is never swallowed; ``--`` ends the joining as it ends option parsing.
 """
@@ -77,6 +78,25 @@ class QuantityType(click.ParamType):
         return bare_rule(self.kind)
 
 
+class QuantityText(click.types.StringParamType):
+    """An option whose value is text built of quantities of one ``kind`` (a sweep axis ``0.4mm:1.6mm:13``, or
+    one thickness): passed on unchanged for the command to parse, but, like a :class:`QuantityType`, it
+    takes its unit as a separate shell word (``--h0 1 mm``)."""
+
+    name = "text"
+
+    def __init__(self, kind: str, metavar: str = "TEXT") -> None:
+        if kind not in KINDS:
+            raise ValueError(f"unknown kind of quantity {kind!r}")
+        self.kind, self.name = kind, metavar
+
+    def get_metavar(self, param: click.Parameter, *args: Any, **kwargs: Any) -> str:  # click 8.1 and 8.2 signatures
+        return self.name
+
+    def __repr__(self) -> str:
+        return f"QuantityText({self.kind!r})"
+
+
 class Degrees(float):
     """A slope angle in radians that remembers the degrees the user typed (``.degrees``).
 
@@ -119,7 +139,7 @@ def join_unit_words(command: click.Command, args: list[str]) -> list[str]:
     """``args`` with each ``--opt NUMBER UNIT`` (a quantity option) joined into ``--opt "NUMBER UNIT"``."""
     kinds: dict[str, str] = {}
     for param in command.params:
-        if isinstance(param, click.Option) and isinstance(param.type, QuantityType):
+        if isinstance(param, click.Option) and isinstance(param.type, (QuantityType, QuantityText)):
             for opt in param.opts + param.secondary_opts:
                 kinds[opt] = param.type.kind
     if not kinds:
