@@ -123,3 +123,75 @@ def test_sweep_h0_takes_its_unit_as_a_separate_word(tmp_path):
                  "--out", tmp_path / "s.nc", "--json")
     assert res.exit_code == 0, res.output
     assert json.loads(res.output)["points"] == 1
+
+
+# =========================================================================== "no answer" is an answer (issue 20)
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+OWN_LAW = f"{EXAMPLES / 'preset_as_own_law.py'}:FUNCTIONS"  # a CallableFriction: no closed forms, no kappa
+
+
+def _json(*args):
+    from retrogressive.contract.jsonout import unexplained_nulls
+
+    res = invoke(*args, "--json")
+    assert res.exit_code == 0, res.output
+    data = json.loads(res.output)
+    assert unexplained_nulls(data) == [], unexplained_nulls(data)
+    return data
+
+
+@pytest.mark.parametrize("angle", ["20", "40", "89.999999"])
+def test_wave_at_an_angle_without_waves_is_null_with_a_reason_like_a_layer_outside_the_bounds(angle):
+    """`wave --angle 20` exited 2 with an error while `wave --h0 5mm` (no wave either) answers null + reason and
+    `channel --angle 20` too; 89.999999 deg was printed as "slope angle 90 deg lies outside"."""
+    data = _json("wave", "--angle", angle, "--h0", "1mm")
+    assert data["waves_exist"] is False and data["wave_speed"] is None and data["h0_min"] is None
+    assert f"slope angle {angle} deg lies outside (zeta1, zeta4)" in data["wave_speed_reason"]
+    table = invoke("wave", "--angle", angle, "--h0", "1mm")
+    assert table.exit_code == 0 and "no wave at any thickness at this angle" in table.output
+
+
+def test_wave_json_bad_angle_is_still_exit_2():
+    for angle in ("0", "90", "nan", "-5"):
+        one_error_line(invoke("wave", "--angle", angle, "--h0", "1mm", "--json"), "(0, 90) deg")
+
+
+def test_bounds_at_an_angle_without_waves_answers_what_is_defined():
+    data = _json("bounds", "--angle", "20")
+    assert data["waves_exist"] is False and data["h0_min"] is None and data["h0_max"] is None
+    assert data["h_start"] == "inf" and data["h_stop"] is None  # a layer never starts below zeta1; h_stop undefined
+    data = _json("bounds", "--angle", "40")
+    assert data["h_start"] is None and "zeta4" in data["h_start_reason"]
+    assert invoke("bounds", "--angle", "40").exit_code == 0
+
+
+def test_a_law_of_ones_own_without_a_wave_at_this_angle():
+    data = _json("wave", "--angle", "20", "--h0", "1mm", "--material", OWN_LAW)
+    assert data["waves_exist"] is False and "no retrogressive wave exists" in data["note"]
+    assert data["kappa"] is None and "no kappa" in data["kappa_reason"]
+    data = _json("bounds", "--angle", "20", "--material", OWN_LAW)
+    assert data["waves_exist"] is False and data["h0_min"] is None
+    data = _json("wave", "--angle", "27.5", "--h0", "5mm", "--material", OWN_LAW)
+    # the bounds found by root finding, not null "the closed-form bounds do not apply"
+    assert data["h0_min"] == pytest.approx(0.444009e-3, rel=1e-5) and data["h0_max"] == pytest.approx(1.14511e-3, rel=1e-5)
+
+
+def test_simulate_with_a_law_of_ones_own_explains_every_null(tmp_path):
+    data = _json("simulate", "--cells", "50", "--t-end", "0.01", "--backend", "numpy", "--material", OWN_LAW,
+                 "--out", tmp_path / "a.nc")
+    assert data["predicted_outcome"] is None and data["predicted_outcome_reason"] == data["predicted_reason"]
+
+
+@pytest.mark.parametrize("args,word", [(("--angle", "20", "--h", "2mm"), "no steady uniform flow at slope angle 20 deg"),
+                                       (("--angle", "27.5", "--h", "0.1mm"), "below h*")])
+def test_stability_without_a_steady_flow_is_null_with_a_reason(args, word):
+    data = _json("stability", *args)
+    assert data["Fr"] is None and data["unstable"] is None and word in data["growth_rate_reason"]
+    assert data["h"] == pytest.approx(float(args[-1][:-2]) * 1e-3)
+    assert invoke("stability", *args).exit_code == 0
+
+
+def test_stability_with_a_law_of_ones_own_is_one_line_not_a_traceback():
+    """An AttributeError ('CallableFriction' object has no attribute 'zeta1') before."""
+    one_error_line(invoke("stability", "--angle", "27.5", "--h", "2mm", "--material", OWN_LAW),
+                   "needs the hysteretic law", "CallableFriction")

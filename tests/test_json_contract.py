@@ -61,10 +61,12 @@ def cases(tmp: Path, synthetic) -> dict[str, list[tuple[str, dict]]]:
     add("wave", "wave", "--angle", "27.5", "--h0", "1mm")
     add("wave", "no far field", "--angle", "32", "--h0", "0.15mm")
     add("wave", "no wave", "--angle", "27.5", "--h0", "5mm")
+    add("wave", "no wave at this angle", "--angle", "20", "--h0", "1mm")
     add("bounds", "angle", "--angle", "27.5")
     add("bounds", "below zeta3", "--angle", "24")
     add("bounds", "above zeta2", "--angle", "34")
     add("bounds", "h0", "--h0", "1mm")
+    add("bounds", "no wave at this angle", "--angle", "40")
     add("bounds", "own law", "--angle", "27.5", "--material", f"{EXAMPLES / 'exponential_law.py'}:LAW")
     add("simulate", "1-D", "--cells", "200", "--t-end", "0.05", "--out", str(tmp / "s.nc"))
     add("simulate2d", "2-D", "--angle", "24", "--cells-x", "40", "--cells-y", "20", "--t-end", "0.02",
@@ -91,6 +93,7 @@ def cases(tmp: Path, synthetic) -> dict[str, list[tuple[str, dict]]]:
         "--points", "5")
     add("channel", "wide (plateau)", "--angle", "28", "--flux", "1cm3/s", "--points", "5")
     add("channel", "no channel", "--angle", "35", "--flux", "1cm3/s")
+    add("channel", "below the smallest flux", "--angle", "24", "--flux", "0.05cm3/s")
     add("simulate2d", "viscous thin-film", "--angle", "28", "--cells-x", "20", "--cells-y", "10", "--t-end", "0.01",
         "--viscous", "--viscous-form", "thin-film", "--out", str(tmp / "v2.nc"))
     add("sweep", "sweep", "--angles", "27:28:2", "--h0", "0.8mm:1mm:2", "--cells", "100", "--t-end", "0.05",
@@ -100,6 +103,7 @@ def cases(tmp: Path, synthetic) -> dict[str, list[tuple[str, dict]]]:
     add("materials", "one", "glass_ballotini_2019")
     add("stability", "inviscid", "--angle", "30", "--h", "2mm")
     add("stability", "viscous", "--angle", "30", "--h", "2mm", "--viscous")
+    add("stability", "no steady flow", "--angle", "20", "--h", "2mm")
     add("lambda", "lambda", "--surface-speed", "8.5", "--mean-speed", "3.2")
     add("spacetime", "movie", str(folder / "movie"), "--fps", "100", "--scale", "3")
     add("profiles", "auto", str(folder / "scans.csv"))

@@ -110,9 +110,19 @@ def test_cli_json_keys_and_values():
 @pytest.mark.parametrize("args, text", [
     (["--angle", "20", "--h", "2mm"], "21.16"),
     (["--angle", "34", "--h", "2mm", "--viscous"], "33.56"),
+    (["--angle", "27.5", "--h", "0.3mm"], "h* ="),
+])
+def test_cli_no_steady_flow_is_an_answer(args, text):
+    """No steady uniform flow there: every property null with the reason (issue 20), not an error."""
+    res = CliRunner().invoke(main, ["stability", *args, "--json"])
+    assert res.exit_code == 0, res.output
+    data = json.loads(res.output)
+    assert data["Fr"] is None and text in data["Fr_reason"] and text in data["note"]
+
+
+@pytest.mark.parametrize("args, text", [
     (["--angle", "27.5", "--h", "0"], "> 0"),
     (["--angle", "27.5", "--h", "-1mm"], "> 0"),
-    (["--angle", "27.5", "--h", "0.3mm"], "h* ="),
     (["--angle", "27.5", "--h", "2mm", "--wavelength", "5"], "unit"),
 ])
 def test_cli_bad_input_exits_2(args, text):

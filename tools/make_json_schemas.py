@@ -286,11 +286,12 @@ KEYS: K = {
     # --------------------------------------------------------------------- materials
     "materials": ({"type": "array", "items": {"$ref": "#/$defs/material"}}, "The materials, one object each."),
     # --------------------------------------------------------------------- stability
-    "u": (NUMBER, "Depth-averaged velocity of the steady uniform flow in m/s."),
-    "Fr": (NUMBER, "Froude number of the steady uniform flow, dimensionless."),
-    "regime": (STRING, "Friction regime of the flow: intermediate or dynamic."),
+    "u": (QUANTITY, "Depth-averaged velocity of the steady uniform flow in m/s; null where no such flow exists."),
+    "Fr": (QUANTITY, "Froude number of the steady uniform flow, dimensionless; null where no such flow exists."),
+    "regime": (TEXT_OR_NULL, "Friction regime of the flow: intermediate or dynamic; null where no such flow exists."),
     "Fr_critical": (QUANTITY, "Froude number above which the uniform flow is unstable, dimensionless."),
-    "unstable": (BOOLEAN, "True if the uniform flow is linearly unstable."),
+    "unstable": ({"type": ["boolean", "null"]}, "True if the uniform flow is linearly unstable; null where no such "
+                                                "flow exists."),
     "growth_rate": (QUANTITY, "Growth rate of the mode in 1/s."),
     "phase_speed": (QUANTITY, "Phase speed of the mode in m/s."),
     "wavelength": (QUANTITY, "Wavelength of the mode asked for in m."),

@@ -25,6 +25,17 @@ class ExistenceError(DomainError):
         self.h0_max = h0_max
 
 
+class NoWaveAtAngle(DomainError):
+    """A slope angle at which no retrogressive wave exists at any thickness: outside (zeta1, zeta4) for the
+    law (3.6)-(3.8), or, for a law of one's own, no static layer or no critical point there.  An answer
+    ("no wave"), not bad input: the commands report it as null with a reason."""
+
+
+class NoSteadyFlow(DomainError):
+    """No steady uniform flow of the thickness asked for exists at this slope angle (outside (zeta1, zeta2), or a
+    thickness that rests or decelerates): an answer, reported as null with a reason by ``stability``."""
+
+
 class ConfigError(RetrogressiveError, ValueError):
     """A malformed or invalid simulation configuration."""
 

@@ -154,8 +154,12 @@ def is_own_law(law: Any) -> bool:
 
 
 def law_summary(law: Any, material: str) -> dict[str, Any]:
-    return {"material": material, "kappa": getattr(law, "kappa", None), "beta_star": getattr(law, "beta_star", None),
-            "friction_class": type(law).__name__}
+    out = {"material": material, "kappa": getattr(law, "kappa", None), "beta_star": getattr(law, "beta_star", None),
+           "friction_class": type(law).__name__}
+    for key in ("kappa", "beta_star"):  # a law of one's own without them: null, with the reason
+        if out[key] is None:
+            out[f"{key}_reason"] = f"the friction law {type(law).__name__} has no {key} (not the power-kappa law (3.7))"
+    return out
 
 
 def json_safe(value: Any) -> Any:
@@ -173,7 +177,7 @@ JSON_RENAMES: dict[str, dict[str, str]] = {
 JSON_REASONS: dict[str, dict[str, str]] = {
     "wave": {"h0_min": "the closed-form bounds (5.18)-(5.19) do not apply to a law of one's own",
              "h0_max": "the closed-form bounds (5.18)-(5.19) do not apply to a law of one's own", "h_inf": "note", "u_inf": "note", "Fr_inf": "note", "surface_speed": "note"},
-    "simulate": {"u_inf": "h_inf", "surface_speed": "h_inf", "uniform_region": "h_inf",
+    "simulate": {"predicted_outcome": "predicted", "u_inf": "h_inf", "surface_speed": "h_inf", "uniform_region": "h_inf",
                  "exact_wave_speed": "predicted", "exact_h_inf": "predicted", "exact_u_inf": "predicted",
                  "h0_min": "predicted", "h_start": "predicted"},
     "simulate2d": {"exact_wave_speed_1d": "predicted_reason_1d", "h0_min": "predicted_reason_1d",

@@ -29,9 +29,14 @@ def _fmt(value, unit: str, scale: float = 1.0, digits: int = 4) -> str:
 def stability_command(angle: float, h: float, viscous: bool, wavelength: float | None, law: HystereticFriction,
                       material: str, as_json: bool) -> None:
     """Linear stability of the steady uniform flow of thickness h (dispersion relation in docs/explanation/stability.md)."""
+    from ..errors import NoSteadyFlow
     from ..exact.stability import stability_summary
 
-    data = stability_summary(law, angle, h, viscous=viscous, wavelength=wavelength)
+    try:
+        data = stability_summary(law, angle, h, viscous=viscous, wavelength=wavelength)
+    except NoSteadyFlow as exc:  # an answer (no such flow), not bad input: null with the reason, exit status 0
+        _no_steady_flow(law, material, angle, h, viscous, wavelength, " ".join(str(exc).split()), as_json)
+        return
     data.update(angle_deg=display_degrees(angle), viscous=viscous, **law_summary(law, material))
     rows = [
         ("material", f"{material} (kappa = {law.kappa:g}, beta* = {law.beta_star:g})"),
@@ -49,3 +54,24 @@ def stability_command(angle: float, h: float, viscous: bool, wavelength: float |
         rows.append(("note", str(data["note"])))
     emit(data, as_json, rows, "Linear stability of a steady uniform flow" + (" (viscous)" if viscous else " (inviscid)"),
          "stability")
+
+
+NO_FLOW_KEYS = ("Fr", "Fr_critical", "unstable", "growth_rate", "most_unstable_wavelength", "cutoff_wavenumber",
+                "cutoff_frequency", "phase_speed", "u", "regime", "nu", "h_star")
+
+
+def _no_steady_flow(law, material: str, angle: float, h: float, viscous: bool, wavelength: float | None, reason: str,
+                    as_json: bool) -> None:
+    """No steady uniform flow of thickness h at this angle: every property of the flow is null with the reason (JSON)
+    or "none" (table), exit status 0, as ``wave`` answers for a layer without a wave."""
+    data: dict = {key: None for key in NO_FLOW_KEYS}
+    for key in NO_FLOW_KEYS:
+        data[f"{key}_reason"] = reason
+    if law.zeta1 < angle < law.zeta2:
+        data["h_star"] = float(law.h_star(angle))
+        del data["h_star_reason"]
+    data.update(h=h, wavelength=wavelength, note=reason, angle_deg=display_degrees(angle), viscous=viscous,
+                **law_summary(law, material))
+    rows = [("material", f"{material} (kappa = {law.kappa:g}, beta* = {law.beta_star:g})"),
+            ("slope angle", fmt_deg(angle, 3)), ("uniform flow", f"h = {fmt_mm(h)}: none"), ("note", reason)]
+    emit(data, as_json, rows, "No steady uniform flow" + (" (viscous)" if viscous else " (inviscid)"), "stability")

@@ -18,13 +18,16 @@ from ._common import UnitCommand, ANGLE, LENGTH, display_degrees, emit, fmt_cm_s
 @json_option
 def wave(angle: float, h0: float, lam: float, law: HystereticFriction, material: str, as_json: bool) -> None:
     """The exact retrogressive travelling wave (section 5): critical point, speed and far field."""
-    from ..errors import ExistenceError
+    from ..errors import ExistenceError, NoWaveAtAngle
     from ..exact import solve_wave
 
     try:
         sol = solve_wave(law, angle, h0)
     except ExistenceError as exc:  # a missing answer, not bad input: reported, exit status 0
-        _no_wave(law, material, angle, h0, lam, str(exc), as_json)
+        _no_wave(law, material, angle, h0, lam, str(exc), as_json, bounds=(exc.h0_min, exc.h0_max))
+        return
+    except NoWaveAtAngle as exc:  # no wave at any thickness at this angle: the same kind of answer
+        _no_wave(law, material, angle, h0, lam, str(exc), as_json, bounds=None)
         return
     u_s = sol.surface_velocity(lam)
     data = sol.to_dict(json_safe=False)
@@ -47,21 +50,23 @@ def wave(angle: float, h0: float, lam: float, law: HystereticFriction, material:
     emit(data, as_json, rows, "Retrogressive travelling wave (Russell et al. 2019, section 5)", "wave")
 
 
-def _no_wave(law, material: str, angle: float, h0: float, lam: float, reason: str, as_json: bool) -> None:
-    """A layer where no wave exists: every property of the wave is null (--json) or "none", with the reason (exit 0)."""
-    from ..exact import bounds
+def _no_wave(law, material: str, angle: float, h0: float, lam: float, reason: str, as_json: bool,
+             bounds: tuple[float, float] | None) -> None:
+    """A layer where no wave exists: every property of the wave is null (--json) or "none", with the reason (exit 0).
 
+    ``bounds`` is (h0_min, h0_max) at this angle, or None where no thickness has a wave (then null, with the
+    reason)."""
     reason = " ".join(reason.split())
-    try:
-        lo, hi = bounds.h0_min(law, angle), bounds.h0_max(law, angle)
-    except Exception:  # a law of one's own: the closed-form bounds do not apply
-        lo = hi = float("nan")
     data: dict = {"angle_deg": display_degrees(angle), "waves_exist": False, "h0": h0}
     for key in ("h_c", "Fr_c", "u_c", "u_w", "wave_speed", "h_inf", "u_inf", "Fr_inf"):
         data[key], data[f"{key}_reason"] = None, reason
+    lo, hi = bounds if bounds is not None else (float("nan"), float("nan"))
     data.update(h0_min=lo, h0_max=hi, has_far_field=False, note=reason, surface_speed=None,
                 surface_speed_reason=reason, **{"lambda": lam}, **law_summary(law, material))
-    bounds_text = (f"waves exist for {fmt_mm(lo)} <= h0 < {fmt_mm(hi)}" if lo == lo else "n/a for a law of one's own")
+    if bounds is None:
+        data.update(h0_min_reason=reason, h0_max_reason=reason)
+    bounds_text = (f"waves exist for {fmt_mm(lo)} <= h0 < {fmt_mm(hi)}" if bounds is not None
+                   else "no wave at any thickness at this angle")
     rows = [("material", law_text(law, material)), ("slope angle", fmt_deg(angle, 3)),
             ("static layer h0", f"{fmt_mm(h0)}  ({bounds_text})"), ("wave", "none: " + reason)]
     emit(data, as_json, rows, "No retrogressive travelling wave (Russell et al. 2019, section 5)", "wave")

@@ -25,7 +25,7 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..errors import DomainError
+from ..errors import DomainError, NoWaveAtAngle
 from ..friction.hysteretic import HystereticFriction
 
 __all__ = [
@@ -64,8 +64,9 @@ def check_wave_angle(law: HystereticFriction, zeta: ArrayLike) -> np.ndarray:
     bad = ~np.isfinite(arr) | (arr <= law.zeta1) | (arr >= law.zeta4)
     if np.any(bad):
         value = _first(arr, bad)
-        shown = f"{math.degrees(value):.6g} deg" if math.isfinite(value) else repr(value)
-        raise DomainError(
+        shown = f"{math.degrees(value):.12g} deg" if math.isfinite(value) else repr(value)  # 89.999999, not 90
+        error = NoWaveAtAngle if np.all(np.isfinite(arr)) else DomainError
+        raise error(
             f"slope angle {shown} lies outside (zeta1, zeta4) = ({math.degrees(law.zeta1):.6g}, "
             f"{math.degrees(law.zeta4):.6g}) deg, the range of angles in which a retrogressive wave can exist"
         )

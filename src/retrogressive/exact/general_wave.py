@@ -27,7 +27,7 @@ import math
 import numpy as np
 from scipy.optimize import brentq
 
-from ..errors import DomainError, ExistenceError
+from ..errors import DomainError, ExistenceError, NoWaveAtAngle
 
 _EPS = 2.220446049250313e-16
 _RTOL = 4 * _EPS
@@ -169,11 +169,11 @@ def existence_bounds_any(law, zeta: float) -> tuple[float, float, float]:
     tan_zeta = math.tan(zeta)
     h_start = start_thickness_any(law, tan_zeta)
     if not h_start > 0:
-        raise DomainError(f"slope angle {math.degrees(zeta):.6g} deg: no static layer of friction law "
+        raise NoWaveAtAngle(f"slope angle {math.degrees(zeta):.6g} deg: no static layer of friction law "
                           f"{getattr(law, 'name', '?')!r} holds there (mu_start(0) <= tan zeta), so no wave can exist")
     h_star = min_critical_thickness_any(law, tan_zeta, h_start)
     if not math.isfinite(h_star):
-        raise DomainError(f"slope angle {math.degrees(zeta):.6g} deg: friction law {getattr(law, 'name', '?')!r} "
+        raise NoWaveAtAngle(f"slope angle {math.degrees(zeta):.6g} deg: friction law {getattr(law, 'name', '?')!r} "
                           f"has no point S = 0 in its intermediate regime below h_start, so no retrogressive wave exists")
     if h_star == 0.0:
         return 0.0, h_start, 0.0

@@ -58,7 +58,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq, minimize_scalar
 
-from ..errors import DomainError
+from ..errors import ArgumentTypeError, DomainError, NoSteadyFlow
 from ..friction import HystereticFriction
 from ..solver.viscous import viscous_coefficient  # ν of Gray & Edwards (2014); its docstring says what was checked
 
@@ -78,8 +78,14 @@ def uniform_flow(law: HystereticFriction, zeta: float, h: float) -> UniformFlow:
     """The steady uniform flow of thickness h (m) at slope ζ (rad): μ(h, Fr) = tan ζ."""
     if not (math.isfinite(h) and h > 0):
         raise DomainError(f"thickness h = {h!r} m must be a finite number > 0")
-    if not (math.isfinite(zeta) and law.zeta1 < zeta < law.zeta2):
-        raise DomainError(f"no steady uniform flow at slope angle {math.degrees(zeta)!r} deg: valid angles are "
+    if not isinstance(law, HystereticFriction):
+        raise ArgumentTypeError(f"the stability analysis needs the hysteretic law (3.6)-(3.8) (a HystereticFriction, "
+                                f"e.g. a preset or a FILE.toml material); {type(law).__name__} "
+                                f"{getattr(law, 'name', '')!r} is not one")
+    if not math.isfinite(zeta):
+        raise DomainError(f"slope angle {zeta!r} rad must be finite")
+    if not (law.zeta1 < zeta < law.zeta2):
+        raise NoSteadyFlow(f"no steady uniform flow at slope angle {math.degrees(zeta):.12g} deg: valid angles are "
                           f"(zeta1, zeta2) = ({math.degrees(law.zeta1):.6g}, {math.degrees(law.zeta2):.6g}) deg")
     G = law.g * math.cos(zeta)
     t = math.tan(zeta)
@@ -92,7 +98,7 @@ def uniform_flow(law: HystereticFriction, zeta: float, h: float) -> UniformFlow:
     lo, hi = sorted((start, dyn_star))
     if not (lo < t < hi):
         h_star = float(law.h_star(zeta))
-        raise DomainError(
+        raise NoSteadyFlow(
             f"no steady uniform flow of thickness h = {h * 1e3:.6g} mm at {math.degrees(zeta):.6g} deg: it is below "
             f"h* = {h_star * 1e3:.6g} mm (the thinnest dynamic flow, Fr = beta*) and the intermediate law (3.7) "
             f"has no root (mu_start = {start:.5g}, mu(h, beta*) = {dyn_star:.5g}, tan zeta = {t:.5g}); "
