@@ -195,3 +195,16 @@ def test_stability_with_a_law_of_ones_own_is_one_line_not_a_traceback():
     """An AttributeError ('CallableFriction' object has no attribute 'zeta1') before."""
     one_error_line(invoke("stability", "--angle", "27.5", "--h", "2mm", "--material", OWN_LAW),
                    "needs the hysteretic law", "CallableFriction")
+
+
+# =========================================================================== a run too short to judge
+@pytest.mark.parametrize("command,args", [("simulate", ("--cells", "50", "--t-end", "1e-300")),
+                                          ("simulate2d", ("--cells-x", "24", "--cells-y", "12", "--t-end", "1e-6"))])
+def test_a_run_too_short_to_judge_says_so(tmp_path, command, args):
+    """After one step of 1e-300 s simulate said "an avalanche runs downslope" and, for the wave speed, "nothing moved
+    beyond the initial state", a contradiction; the outcome is now marked a first impression and the speed's reason
+    counts the samples."""
+    data = _json(command, *args, "--out", tmp_path / "a.nc")
+    assert "first impression only: the run is too short" in data["outcome_reason"]
+    assert data["wave_speed"] is None and "too few to measure a speed" in data["wave_speed_reason"]
+    assert "nothing moved" not in data["wave_speed_reason"]

@@ -16,7 +16,7 @@ import numpy as np
 
 from . import __version__
 from .analysis.diagnostics import DownstreamState, WaveSpeedFit, downstream_state, measure_wave_speed
-from .analysis.outcome import classify_run
+from .analysis.outcome import classify_run, short_run_note
 from .exact.prediction import ExactPrediction, predict_outcome
 from .analysis.velocity_profile import DEFAULT_LAMBDA
 from .errors import ArgumentTypeError, ConfigError
@@ -410,6 +410,7 @@ def _outcome(case: FailureCase, result: SimulationResult, track: FrontTracker, w
                                    x_wall=case.grid.x_min, h0=case.h0 if case.h0 > 0 else case.source_inflow.h,
                                    g_cos=case.problem.g_cos,
                                    min_climb=_min_climb(case))
+    reason += short_run_note(track.times)
     free_edge = case.layer_end < case.length or case.perturbation.kind.value != "none"
     if case.h0 == 0.0:  # a bare bed: no layer to fail, nothing for sec. 5 to predict
         return outcome, reason, None

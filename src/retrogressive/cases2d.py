@@ -18,6 +18,7 @@ import numpy as np
 from . import __version__
 from .analysis.diagnostics import WaveSpeedFit, measure_wave_speed
 from .analysis.footprint import CentrelineTracker, OpeningAngle, arrest_at_rest, classify_2d, opening_angle
+from .analysis.outcome import short_run_note
 from .errors import ArgumentTypeError, ConfigError
 from .exact.prediction import ExactPrediction, predict_outcome
 from .friction import glass_ballotini_2019
@@ -521,6 +522,7 @@ def _analyse(case: PointFailureCase, result: SimulationResult2D, track: Centreli
                                   cell_area=grid.dx * grid.dy, h_start=h_start,
                                   downslope_edge=case.perturbation_x + p.radius if disc_area and
                                   p.kind is not Perturbation2DKind.LINE else None)
+    reason += short_run_note(track.times)
     deposit = measure_deposit_2d(case, result, deposition) if case.source is not None else None
     predicted = predict_outcome(case.friction, case.zeta, case.h0, free_edge=p.kind is not Perturbation2DKind.NONE)
     return PointCaseResult(case=case, result=result, track=track, wave=wave, angle=angle, outcome=outcome,

@@ -90,8 +90,11 @@ def measure_wave_speed(
     t = np.asarray(times, dtype=float)
     x = np.asarray(front, dtype=float)
     valid = np.flatnonzero(np.isfinite(x))
-    if valid.size < 4:
+    if valid.size == 0:
         return WaveSpeedFit.unavailable("no failure front formed: nothing moved beyond the initial state")
+    if valid.size < 4:  # a front, seen too few times (a run far shorter than its diagnostic interval)
+        return WaveSpeedFit.unavailable(f"the front was found at only {valid.size} of {x.size} sample time(s), too "
+                                        f"few to measure a speed (4 are needed): run longer or track more often")
     first = valid[0]
     # the climb ends where the front first vanishes again or reaches the upslope boundary
     stop = x.size

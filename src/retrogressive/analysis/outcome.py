@@ -27,6 +27,20 @@ SPONTANEOUS_FACTOR = 1.5
 """A front that crosses the layer faster than this multiple of √(g h0 cos ζ) is no wave."""
 
 
+MIN_TRACKED = 4
+"""Front samples below which a run is too short for its outcome to be more than a first impression."""
+
+
+def short_run_note(front_times) -> str:
+    """A caveat for the outcome's reason when the front was sampled fewer than :data:`MIN_TRACKED` times ('' else):
+    after one step of 1e-300 s "an avalanche runs downslope" is a guess, and the reason says so."""
+    n = len(front_times)
+    if n >= MIN_TRACKED:
+        return ""
+    return (f" (a first impression only: the run is too short, the front sampled at {n} time(s), fewer "
+            f"than {MIN_TRACKED}; run longer)")
+
+
 def classify_run(wave: WaveSpeedFit, *, front_times, front_positions, moving_at_end: bool, x_wall: float,
                  h0: float, g_cos: float, min_climb: float) -> tuple[str, str]:
     """The simulated outcome and a one-line reason, from the front track and the fitted wave.
