@@ -208,3 +208,27 @@ def test_a_run_too_short_to_judge_says_so(tmp_path, command, args):
     assert "first impression only: the run is too short" in data["outcome_reason"]
     assert data["wave_speed"] is None and "too few to measure a speed" in data["wave_speed_reason"]
     assert "nothing moved" not in data["wave_speed_reason"]
+
+
+# =========================================================================== messages name the value as typed
+def test_api_messages_show_plain_numbers_not_numpy_reprs():
+    """numpy 2 writes np.float64(nan); the messages said "h_init contains np.float64(nan)"."""
+    import numpy as np
+
+    from retrogressive.errors import RetrogressiveError
+    from retrogressive.friction import glass_ballotini_2019
+    from retrogressive.solver import Grid, Problem, simulate
+    from retrogressive.solver2d import Grid2D, Problem2D, simulate2d
+
+    law = glass_ballotini_2019()
+    problem = Problem(grid=Grid(x_min=0.0, x_max=0.1, cells=10), zeta=0.48, friction=law)
+    problem2 = Problem2D(grid=Grid2D(x_min=0.0, x_max=0.1, y_min=0.0, y_max=0.05, cells_x=8, cells_y=4), zeta=0.48,
+                         friction=law)
+    calls = (lambda: simulate(problem, h_init=np.full(10, np.nan), t_end=0.01),
+             lambda: simulate(problem, h_init=np.full(10, -1e-3), t_end=0.01),
+             lambda: simulate2d(problem2, h_init=np.full((4, 8), np.nan), t_end=0.01),
+             lambda: law.mu(np.array([np.nan]), np.array([0.1])))
+    for call in calls:
+        with pytest.raises(RetrogressiveError) as info:
+            call()
+        assert "np.float64" not in str(info.value) and ("nan" in str(info.value) or "-0.001" in str(info.value))

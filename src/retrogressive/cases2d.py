@@ -127,7 +127,7 @@ class PointFailureCase:
                 raise ArgumentTypeError("PointFailureCase initial_thickness must be an array of thicknesses (m), not "
                                         f"{type(self.initial_thickness).__name__}") from None
             if h.size and not (np.all(np.isfinite(h)) and h.min() >= 0 and h.max() <= MAX_THICKNESS):
-                bad = h[~(np.isfinite(h) & (h >= 0) & (h <= MAX_THICKNESS))][0]
+                bad = float(h[~(np.isfinite(h) & (h >= 0) & (h <= MAX_THICKNESS))][0])
                 raise ConfigError(f"initial thickness field contains {bad!r} m; every thickness must lie in "
                                   f"[0, {MAX_THICKNESS:g}] m")
             if h.shape != (self.cells_y, self.cells_x):

@@ -54,6 +54,6 @@ def as_nonnegative_array(x: ArrayLike, name: str) -> np.ndarray:
     arr = np.asarray(x, dtype=float)
     bad = np.isnan(arr) | (arr < 0)
     if np.any(bad):
-        value = arr[bad].flat[0] if arr.ndim else float(arr)
+        value = float(arr[bad].flat[0]) if arr.ndim else float(arr)  # 1.0, not np.float64(1.0)
         raise DomainError(f"{name} = {value!r} is invalid; it must be a number >= 0")
     return arr

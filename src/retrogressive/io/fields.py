@@ -77,10 +77,10 @@ def read_thickness_field(path: str | os.PathLike):
             coords[name] = c
         values = _numbers(h.values, "h", source) * _scale(h.attrs, "h", source)
     if not np.all(np.isfinite(values)):
-        bad = values[~np.isfinite(values)][0]
+        bad = float(values[~np.isfinite(values)][0])
         raise ConfigError(f"{source}: h contains {bad!r}; every thickness must be finite")
     if np.any(values < 0):
-        raise ConfigError(f"{source}: h contains a negative thickness {values[values < 0][0]!r} m; thickness must be >= 0")
+        raise ConfigError(f"{source}: h contains a negative thickness {float(values[values < 0][0])!r} m; thickness must be >= 0")
     if values.max() > MAX_THICKNESS or not values.max() > 0:
         raise ConfigError(f"{source}: h ranges up to {values.max()!r} m; it must have a layer, thinner than "
                           f"{MAX_THICKNESS:g} m")

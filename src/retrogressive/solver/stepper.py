@@ -288,10 +288,10 @@ def _validate_initial(problem: Problem, h: np.ndarray, u: np.ndarray) -> None:
         if arr.shape != (n,):
             raise ConfigError(f"{name} has shape {arr.shape}; the grid has {n} cells")
         if not np.all(np.isfinite(arr)):
-            bad = arr[~np.isfinite(arr)][0]
+            bad = float(arr[~np.isfinite(arr)][0])
             raise ConfigError(f"{name} contains {bad!r}; every value must be finite")
     if np.any(h < 0):
-        raise ConfigError(f"h_init contains a negative thickness {h[h < 0][0]!r} m; thickness must be >= 0")
+        raise ConfigError(f"h_init contains a negative thickness {float(h[h < 0][0])!r} m; thickness must be >= 0")
 
 
 def simulate(

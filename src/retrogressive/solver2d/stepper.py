@@ -203,11 +203,11 @@ def _validate_initial(problem: Problem2D, fields: dict[str, np.ndarray]) -> None
         if arr.shape != shape:
             raise ConfigError(f"{name} has shape {arr.shape}; the grid has (cells_y, cells_x) = {shape}")
         if not np.all(np.isfinite(arr)):
-            bad = arr[~np.isfinite(arr)][0]
+            bad = float(arr[~np.isfinite(arr)][0])
             raise ConfigError(f"{name} contains {bad!r}; every value must be finite")
     h = fields["h_init"]
     if np.any(h < 0):
-        raise ConfigError(f"h_init contains a negative thickness {h[h < 0][0]!r} m; thickness must be >= 0")
+        raise ConfigError(f"h_init contains a negative thickness {float(h[h < 0][0])!r} m; thickness must be >= 0")
 
 
 def simulate2d(
