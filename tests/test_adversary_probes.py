@@ -232,3 +232,13 @@ def test_api_messages_show_plain_numbers_not_numpy_reprs():
         with pytest.raises(RetrogressiveError) as info:
             call()
         assert "np.float64" not in str(info.value) and ("nan" in str(info.value) or "-0.001" in str(info.value))
+
+
+def test_sweep_figures_do_not_replace_a_foreign_file_without_force(tmp_path):
+    figures = tmp_path / "figs"
+    figures.mkdir()
+    (figures / "sweep_phase.png").write_bytes(b"my own figure")
+    args = ("sweep", "--angles", "27.5", "--h0", "1mm", "--cells", "50", "--t-end", "0.01", "--workers", "0",
+            "--out", tmp_path / "s.nc", "--figures", figures)
+    one_error_line(invoke(*args), "sweep_phase.png", "not written by retrogressive", "--force")
+    assert (figures / "sweep_phase.png").read_bytes() == b"my own figure" and not (tmp_path / "s.nc").exists()

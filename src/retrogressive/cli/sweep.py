@@ -40,7 +40,7 @@ DEFAULT_H0 = "0.4mm:1.6mm:13"
                    ".points, e.g. sweep.points].")
 @click.option("--figures", "figures_dir", type=click.Path(file_okay=False, path_type=Path), default=None,
               help="Also draw the two sweep figures (figs 11 and 13a by simulation) into this folder.")
-@click.option("--force", is_flag=True, help="Replace --out even if another program wrote it.")
+@click.option("--force", is_flag=True, help="Replace --out (and the --figures files) even if another program wrote them.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON summary (SI units) and no progress bar.")
 def sweep_command(config, angles, h0, cells, t_end, material, workers, scheduler, out, store, figures_dir, force,
                   as_json):
@@ -99,7 +99,12 @@ def sweep_command(config, angles, h0, cells, t_end, material, workers, scheduler
     store_path = store if store is not None else default_store_path(out)
     check_output_dir(store_path, what="--store", create=False)  # its folder must exist; the store is made later
     if figures_dir is not None:
+        from ..figures.beyond import SWEEP_FIGURES
+
         check_output_dir(figures_dir, what="--figures")
+        for stem in SWEEP_FIGURES:  # figures of another program under our names are not replaced (without --force)
+            for suffix in (".png", ".pdf"):
+                check_output_file(Path(figures_dir) / (stem + suffix), force=force, what="--figures")
 
     with OutputLock(out):  # one sweep at a time per output (and so per store)
         try:
