@@ -242,3 +242,19 @@ def test_sweep_figures_do_not_replace_a_foreign_file_without_force(tmp_path):
             "--out", tmp_path / "s.nc", "--figures", figures)
     one_error_line(invoke(*args), "sweep_phase.png", "not written by retrogressive", "--force")
     assert (figures / "sweep_phase.png").read_bytes() == b"my own figure" and not (tmp_path / "s.nc").exists()
+
+
+# =========================================================================== a law of one's own that pushes
+def test_a_law_with_a_negative_friction_coefficient_is_refused_when_loaded(tmp_path):
+    """mu = -1 (friction that accelerates the flow) ran to the end with no word, while mu = NaN is refused."""
+    path = tmp_path / "pushing.py"
+    path.write_text("import numpy as np\nfrom retrogressive.friction import CallableFriction\n"
+                    "def mu(h, Fr):\n    return np.where(Fr > 1.5, -0.2, 0.5 + 0 * h)\n"
+                    "LAW = CallableFriction(mu_function=mu, name='pushing')\n"
+                    "def ok(h, Fr):\n    return 0.5 + 0 * h\nFINE = CallableFriction(mu_function=ok, name='fine')\n")
+    line = one_error_line(invoke("simulate", "--cells", "50", "--t-end", "0.01", "--backend", "numpy", "--material",
+                                 f"{path}:LAW", "--out", tmp_path / "a.nc"), "'pushing'", "mu = -0.2", "Fr = 2", ">= 0")
+    assert str(path) in line and not (tmp_path / "a.nc").exists()
+    res = invoke("simulate", "--cells", "50", "--t-end", "0.01", "--backend", "numpy", "--material", f"{path}:FINE",
+                 "--out", tmp_path / "b.nc", "--json")
+    assert res.exit_code == 0, res.output

@@ -137,12 +137,39 @@ def _load_python_law(spec: str):
         if isinstance(obj, type) or (callable(obj) and not callable(getattr(obj, "mu", None))
                                      and getattr(obj, "__code__", None) is not None and obj.__code__.co_argcount == 0):
             obj = obj()  # a class or a factory function of no arguments
-        return as_friction_law(obj)
+        law = as_friction_law(obj)
     except RetrogressiveError:
         raise
     except (Exception, SystemExit) as exc:  # noqa: BLE001 - the user's constructor
         what = "called SystemExit" if isinstance(exc, SystemExit) else f"raised {type(exc).__name__}: {exc}"
         raise ConfigError(f"--material {spec!r}: building the law {attr} of {file_part} {what}") from None
+    _refuse_negative_friction(law, spec)
+    return law
+
+
+def _refuse_negative_friction(law, spec: str) -> None:
+    """A law of one's own that gives a negative friction coefficient is refused when it is loaded (friction opposes the
+    motion: mu >= 0), checked on thicknesses 10 um to 10 cm and Froude numbers 0 to 5.  A law that raises or gives
+    NaN there is left to the run, which names the value where it meets it (a fitted law may be undefined beyond its
+    data and never be evaluated there)."""
+    import numpy as np
+
+    h = np.repeat(np.geomspace(1e-5, 0.1, 9), 7)
+    fr = np.tile(np.array([0.0, 0.05, 0.2, 0.5, 1.0, 2.0, 5.0]), 9)
+    try:
+        with np.errstate(all="ignore"):
+            values = (("mu", np.asarray(law.mu(h, fr), dtype=float) * np.ones_like(h)),
+                      ("mu_start", np.asarray(law.mu_start(h), dtype=float) * np.ones_like(h)))
+    except (Exception, SystemExit):  # noqa: BLE001 - the run reports a law that raises, with the value
+        return
+    for what, mu in values:
+        negative = np.flatnonzero(np.isfinite(mu) & (mu < 0))
+        if negative.size:
+            k = int(negative[0])
+            where = f"h = {h[k]:.3g} m, Fr = {fr[k]:g}" if what == "mu" else f"h = {h[k]:.3g} m"
+            raise ConfigError(f"--material {spec!r}: friction law {getattr(law, 'name', type(law).__name__)!r} gives "
+                              f"{what} = {mu[k]:.6g} at {where}; a friction coefficient must be >= 0 (friction opposes "
+                              f"the motion)")
 
 
 def resolve_material(spec: str):
