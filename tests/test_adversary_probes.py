@@ -258,3 +258,9 @@ def test_a_law_with_a_negative_friction_coefficient_is_refused_when_loaded(tmp_p
     res = invoke("simulate", "--cells", "50", "--t-end", "0.01", "--backend", "numpy", "--material", f"{path}:FINE",
                  "--out", tmp_path / "b.nc", "--json")
     assert res.exit_code == 0, res.output
+
+
+def test_materials_of_a_python_law_says_what_it_shows():
+    """`materials FILE.py:NAME` said "material file ... does not exist" of a file that exists."""
+    one_error_line(invoke("materials", f"{EXAMPLES / 'exponential_law.py'}:LAW"), "law of one's own in Python",
+                   "presets and FILE.toml")

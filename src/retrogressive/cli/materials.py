@@ -16,11 +16,16 @@ from ._common import UnitCommand, emit, json_option, si_material
 def materials_command(material: str | None, as_toml: bool, as_json: bool) -> None:
     """List the presets with their parameters (degrees, mm), or show one preset or material file.
 
-    Any of these can be given to --material of wave, bounds, simulate and reproduce; `--toml`
-    prints a material file to start from.
+    Any of these can be given to --material of every command that takes a law; `--toml` prints a
+    material file to start from.
     """
+    from ..errors import ConfigError
     from ..friction import MATERIALS, material as preset
     from ..io.material import load_material, material_parameters, material_toml
+
+    if material is not None and material not in MATERIALS and ".py:" in material:
+        raise ConfigError(f"materials shows presets and FILE.toml materials, which have the parameters of (3.6)-(3.8); "
+                          f"{material!r} is a law of one's own in Python (give it to --material of a command)")
 
     laws = [preset(name) for name in MATERIALS] if material is None else [
         preset(material) if material in MATERIALS else load_material(material)]
