@@ -264,3 +264,21 @@ def test_materials_of_a_python_law_says_what_it_shows():
     """`materials FILE.py:NAME` said "material file ... does not exist" of a file that exists."""
     one_error_line(invoke("materials", f"{EXAMPLES / 'exponential_law.py'}:LAW"), "law of one's own in Python",
                    "presets and FILE.toml")
+
+
+# =========================================================================== the Python API
+def test_api_misuse_of_the_map_and_the_fit_is_one_error():
+    import numpy as np
+
+    from retrogressive import fit_material
+    from retrogressive.errors import ArgumentTypeError, DomainError, ResourceError
+    from retrogressive.exact import wave_speed_map
+    from retrogressive.friction import glass_ballotini_2019
+
+    law = glass_ballotini_2019()
+    with pytest.raises(ResourceError, match="100000 angles x 100000 thicknesses"):  # was a bare MemoryError
+        wave_speed_map(law, np.linspace(0.4, 0.5, 100_000), np.linspace(1e-4, 1e-3, 100_000))
+    with pytest.raises(DomainError, match=r"slope angle nan deg"):  # was "np.float64(nan)"
+        wave_speed_map(law, [math.nan], [1e-3])
+    with pytest.raises(ArgumentTypeError, match="MaterialData"):  # was AttributeError: 'NoneType' ... 'select'
+        fit_material(None)

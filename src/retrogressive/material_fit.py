@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.stats import t as student_t
 
-from .errors import ConfigError
+from .errors import ArgumentTypeError, ConfigError
 from .fitting import (FitReport, failure_interval, failure_threshold, fit_stop_only, fit_stop_start,
                       fit_wave_speeds, model_wave_speeds)
 from .fitting_data import MaterialData
@@ -247,6 +247,9 @@ def residual_table(law: HystereticFriction, data: MaterialData) -> list[dict[str
 def fit_material(data: MaterialData, *, base: HystereticFriction | None = None, name: str = "fitted",
                  bootstrap: int = 0, seed: int = 0) -> MaterialFit:
     """Fit every parameter the data constrain; ``bootstrap`` > 0 adds a bootstrap over rows within each kind."""
+    if not isinstance(data, MaterialData):
+        raise ArgumentTypeError(f"fit_material data = {data!r} must be a MaterialData (read a CSV with "
+                                f"retrogressive.load_material_data(path)), not {type(data).__name__}")
     base = base if base is not None else glass_ballotini_2019()
     law, est, notes, failure = _core_fit(data, base, name)
     if bootstrap:

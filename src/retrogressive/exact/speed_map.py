@@ -208,6 +208,20 @@ def _wave_speed_grid_numpy(law: HystereticFriction, zeta_grid: np.ndarray, h0_gr
 
 
 # ---------------------------------------------------------------------------- public API
+def _require_map_memory(n_zeta: int, n_h0: int) -> None:
+    """A map too large for this machine is a ResourceError naming its size, before any allocation (a
+    1e5 x 1e5 map was a bare MemoryError: "Allocation failed")."""
+    from ..errors import ResourceError
+    from ..resources import available_memory, format_bytes
+
+    needed = 3 * 8.0 * n_zeta * n_h0  # the map and the kernels' work arrays of the same size
+    available = available_memory()
+    if available is not None and needed > available:
+        raise ResourceError(f"a wave-speed map of {n_zeta} angles x {n_h0} thicknesses needs about "
+                            f"{format_bytes(needed)} of memory, but only {format_bytes(available)} is available; "
+                            f"use fewer points")
+
+
 def wave_speed_map(
     law: HystereticFriction, zeta_grid: ArrayLike, h0_grid: ArrayLike, *, backend: str = "numba",
 ) -> np.ndarray:
@@ -224,9 +238,10 @@ def wave_speed_map(
     h0_grid = np.ascontiguousarray(h0_grid, dtype=float).reshape(-1)
     bad_angle = ~np.isfinite(zeta_grid) | (zeta_grid <= 0) | (zeta_grid >= math.pi / 2)
     if np.any(bad_angle):
-        value = zeta_grid[bad_angle][0]
+        value = float(zeta_grid[bad_angle][0])
         raise DomainError(f"slope angle {math.degrees(value) if np.isfinite(value) else value!r} deg in zeta_grid "
                           f"must lie in (0, 90) deg")
+    _require_map_memory(zeta_grid.size, h0_grid.size)
     bounds.check_layer_thickness(h0_grid, "h0_grid entry")
     require_decreasing_intermediate(law)
     if backend == "numpy":
