@@ -282,3 +282,9 @@ def test_api_misuse_of_the_map_and_the_fit_is_one_error():
         wave_speed_map(law, [math.nan], [1e-3])
     with pytest.raises(ArgumentTypeError, match="MaterialData"):  # was AttributeError: 'NoneType' ... 'select'
         fit_material(None)
+
+
+def test_far_field_range_has_the_physical_limit_of_every_length():
+    """--far-field 1mm:1e300mm ran ("1-1e+300 mm behind"), while --length 1e300mm is refused."""
+    res = invoke("profiles", "nonexistent-scans.csv", "--far-field", "1mm:1e300mm")
+    assert res.exit_code == 2 and "physical range" in res.output and "1000 m" in res.output

@@ -61,6 +61,11 @@ def parse_length_range(text: str, label: str) -> tuple[float, float]:
         raise click.BadParameter(str(exc), param_hint=label) from None
     if not (a >= 0 and b > a):
         raise click.BadParameter(f"{text!r} must satisfy 0 <= A < B", param_hint=label)
+    from ..ranges import MAX_LENGTH
+
+    if b > MAX_LENGTH:  # the physical limit of every length at the command line (contract.clitypes.QuantityType)
+        raise click.BadParameter(f"{text!r}: B = {b:g} m lies outside the physical range |length| <= {MAX_LENGTH:g} m",
+                                 param_hint=label)
     return a, b
 
 
