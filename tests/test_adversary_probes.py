@@ -288,3 +288,17 @@ def test_far_field_range_has_the_physical_limit_of_every_length():
     """--far-field 1mm:1e300mm ran ("1-1e+300 mm behind"), while --length 1e300mm is refused."""
     res = invoke("profiles", "nonexistent-scans.csv", "--far-field", "1mm:1e300mm")
     assert res.exit_code == 2 and "physical range" in res.output and "1000 m" in res.output
+
+
+def test_sweep_config_takes_one_number_as_one_value():
+    """`angles_deg = 27.5` was refused with "... or one value" although "27.5" and [27.5] are accepted."""
+    from retrogressive.sweep.spec import _axis_from_toml, parse_angle_range, parse_thickness_range
+
+    assert _axis_from_toml(27.5, "sweep.angles_deg", parse_angle_range) == pytest.approx((math.radians(27.5),))
+    assert _axis_from_toml(1.0, "sweep.h0", parse_thickness_range) == pytest.approx((1e-3,))
+    from retrogressive.errors import ConfigError
+
+    with pytest.raises(ConfigError, match="95"):
+        _axis_from_toml(95, "sweep.angles_deg", parse_angle_range)
+    with pytest.raises(ConfigError, match="True"):
+        _axis_from_toml(True, "sweep.angles_deg", parse_angle_range)

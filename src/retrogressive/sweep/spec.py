@@ -248,6 +248,8 @@ def load_sweep_config(path: str | os.PathLike) -> tuple[FailureCase, dict[str, A
 def _axis_from_toml(value: Any, option: str, parse) -> tuple[float, ...]:
     if isinstance(value, str):
         return parse(value, option=option)
+    if isinstance(value, (int, float)) and not isinstance(value, bool):  # one value, as "27.5" and [27.5] are
+        return parse(str(value), option=option)
     if isinstance(value, list) and len(value) > MAX_AXIS_POINTS:
         raise ConfigError(f"{option}: a list of {len(value)} values, more than {MAX_AXIS_POINTS} (as for ranges)")
     if isinstance(value, list) and value:
