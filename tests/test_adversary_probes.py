@@ -302,3 +302,9 @@ def test_sweep_config_takes_one_number_as_one_value():
         _axis_from_toml(95, "sweep.angles_deg", parse_angle_range)
     with pytest.raises(ConfigError, match="True"):
         _axis_from_toml(True, "sweep.angles_deg", parse_angle_range)
+
+
+def test_synthesize_window_without_a_steady_fit_is_the_runs_own_times(tmp_path):
+    """A run too short for a steady window reported "wave_speed_window": [0.0, "inf"] (and "t = 0.000-inf s")."""
+    data = _json("synthesize", "--cells", "100", "--t-end", "0.02", "--scans", tmp_path / "s.csv")
+    assert data["wave_speed_window"] == [0.0, pytest.approx(0.02)]

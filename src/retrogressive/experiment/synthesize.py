@@ -352,6 +352,8 @@ def known_answers(ds: xr.Dataset, *, t_start: float = 0.0, t_stop: float = math.
     xf = np.asarray(ds["front_position"].values, dtype=float)
     lo = max(t_start, float(ds.attrs.get("wave_speed_fit_t_start_s", t_start)))
     hi = min(t_stop, float(ds.attrs.get("wave_speed_fit_t_end_s", t_stop)))
+    if t.size:  # without a steady window of the run's own fit: the whole track, as its times say (not "0 to inf")
+        lo, hi = max(lo, float(t[0])), min(hi, float(t[-1]))
     sel = np.isfinite(xf) & (t >= lo) & (t <= hi)
     speed = -float(np.polyfit(t[sel], xf[sel], 1)[0]) if sel.sum() >= 4 else math.nan
     return {
