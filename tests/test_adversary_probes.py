@@ -308,3 +308,13 @@ def test_synthesize_window_without_a_steady_fit_is_the_runs_own_times(tmp_path):
     """A run too short for a steady window reported "wave_speed_window": [0.0, "inf"] (and "t = 0.000-inf s")."""
     data = _json("synthesize", "--cells", "100", "--t-end", "0.02", "--scans", tmp_path / "s.csv")
     assert data["wave_speed_window"] == [0.0, pytest.approx(0.02)]
+
+
+@pytest.mark.parametrize("mean", ["8.4999999999", "8.49999999", "8.4999"])
+def test_lambda_of_an_almost_plug_flow_is_a_number_not_a_traceback(mean):
+    """u_s/u_mean = 1 + 1e-11 died in brentq ("f(a) and f(b) must have different signs")."""
+    from retrogressive.analysis.velocity_profile import surface_to_mean_ratio
+
+    data = _json("lambda", "--surface-speed", "8.5", "--mean-speed", mean)
+    assert 0 < data["lambda"] < 1e-4
+    assert surface_to_mean_ratio(data["lambda"]) == pytest.approx(data["ratio"], rel=1e-12)

@@ -49,7 +49,9 @@ def lambda_from_ratio(ratio: float) -> float:
     if ratio > MAX_SPEED_RATIO:
         raise DomainError(f"u_s/u_mean = {ratio:.6g} lies outside (1, {MAX_SPEED_RATIO:g}]: no granular flow has a "
                           f"surface that much faster than its mean (lambda would exceed {MAX_SPEED_RATIO:g})")
+    if ratio <= surface_to_mean_ratio(1e-8):  # an almost plug flow: the inverse of the series 1 + λ/2 used below 1e-8
+        return 2.0 * (ratio - 1.0)  # (u_s/ū = 1 + 1e-11 failed with "f(a) and f(b) must have different signs")
     hi = 2.0 * ratio + 2.0  # ratio(λ) < λ + 1, so the root lies below
     from scipy.optimize import brentq  # here, not at import: scipy.optimize costs ~0.5 s of start-up
 
-    return brentq(lambda lam: surface_to_mean_ratio(lam) - ratio, 1e-9, hi, xtol=1e-14, rtol=1e-14)
+    return brentq(lambda lam: surface_to_mean_ratio(lam) - ratio, 1e-8, hi, xtol=1e-14, rtol=1e-14)
