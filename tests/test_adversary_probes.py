@@ -318,3 +318,9 @@ def test_lambda_of_an_almost_plug_flow_is_a_number_not_a_traceback(mean):
     data = _json("lambda", "--surface-speed", "8.5", "--mean-speed", mean)
     assert 0 < data["lambda"] < 1e-4
     assert surface_to_mean_ratio(data["lambda"]) == pytest.approx(data["ratio"], rel=1e-12)
+
+
+def test_channel_just_above_zeta1_is_an_answer_not_a_math_domain_error():
+    """At zeta1 + 1e-12 deg h_stop is 3.5e9 m and the channel integrals died with "math domain error"."""
+    data = _json("channel", "--angle", "21.160000000001", "--flux", "0.01cm3/s")
+    assert data["thickness"] is None and "physical range" in data["thickness_reason"]

@@ -319,6 +319,12 @@ class ChannelProblem:
         lo, hi = self.thickness_range()
         if not math.isfinite(lo):
             return self.none(f"no thickness has a channel at {math.degrees(self.zeta):.6g} deg")
+        from ..ranges import MAX_THICKNESS
+
+        if lo > MAX_THICKNESS:  # just above zeta1 h_stop diverges (3.5e9 m at zeta1 + 1e-12 deg; quad then failed)
+            return self.none(f"the thinnest channel at {math.degrees(self.zeta):.15g} deg is {lo:.3g} m thick, beyond "
+                             f"the physical range of thicknesses (<= {MAX_THICKNESS:g} m); h_stop = {self.h_stop:.3g} m "
+                             f"diverges as the angle approaches zeta1")
         Hs, qs = self.flux_curve()
         if Q > qs[0]:
             ref = self.solve_thickness(float(Hs[0]), profile_points)
