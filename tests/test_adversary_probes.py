@@ -324,3 +324,11 @@ def test_channel_just_above_zeta1_is_an_answer_not_a_math_domain_error():
     """At zeta1 + 1e-12 deg h_stop is 3.5e9 m and the channel integrals died with "math domain error"."""
     data = _json("channel", "--angle", "21.160000000001", "--flux", "0.01cm3/s")
     assert data["thickness"] is None and "physical range" in data["thickness_reason"]
+
+
+@pytest.mark.parametrize("angle", ["21.2", "25.2"])
+def test_channel_of_the_pouliquen_forterre_preset_where_the_integrals_fail_is_said_so(angle):
+    """A fuzz of every closed-form command found these two: ValueError (math domain error) at 21.2 deg and
+    ZeroDivisionError at 25.2 deg, as tracebacks."""
+    data = _json("channel", "--angle", angle, "--flux", "0.01cm3/s", "--material", "pouliquen_forterre_2002")
+    assert data["thickness"] is None and "failed numerically" in data["thickness_reason"]

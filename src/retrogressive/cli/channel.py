@@ -5,7 +5,7 @@ from __future__ import annotations
 import click
 
 from ..contract.clitypes import QuantityType
-from ..errors import DomainError
+from ..errors import DomainError, RetrogressiveError
 from ..solver.problem import VISCOUS_FORMS
 from ._common import ANGLE, LENGTH, UnitCommand, display_degrees, emit, fmt_cm_s, fmt_deg, fmt_mm, json_option, law_options, \
     law_summary, law_text
@@ -47,8 +47,17 @@ def channel_command(angle, flux, thickness, viscous_form, points, law, material,
     except DomainError as exc:  # nu undefined: no steady uniform flow at this angle
         problem, reason = None, f"no steady channel: {exc}"
     if problem is not None:
-        sol = problem.solve_thickness(thickness, points) if thickness is not None else problem.solve_flux(flux, points)
-        reason = sol.reason
+        try:
+            sol = problem.solve_thickness(thickness, points) if thickness is not None else problem.solve_flux(flux, points)
+            reason = sol.reason
+        except RetrogressiveError:
+            raise
+        except (ArithmeticError, ValueError) as exc:  # the quadratures at the edge of a law's range (e.g. the
+            # Pouliquen-Forterre preset's flux curve at 21.2 or 25.2 deg): no answer, said so, not a traceback
+            problem_kind = "thickness" if thickness is not None else "flux"
+            reason = (f"no steady channel computed: the channel integrals failed numerically for this {problem_kind} at "
+                      f"{display_degrees(angle):.12g} deg with {getattr(law, 'name', type(law).__name__)} "
+                      f"({type(exc).__name__}: {exc})")
     data = {"angle_deg": display_degrees(angle), "viscous_form": viscous_form,
             "flux_given": flux, "thickness_given": thickness}
     if reason:
