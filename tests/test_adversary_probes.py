@@ -332,3 +332,44 @@ def test_channel_of_the_pouliquen_forterre_preset_where_the_integrals_fail_is_sa
     ZeroDivisionError at 25.2 deg, as tracebacks."""
     data = _json("channel", "--angle", angle, "--flux", "0.01cm3/s", "--material", "pouliquen_forterre_2002")
     assert data["thickness"] is None and "failed numerically" in data["thickness_reason"]
+
+
+# =========================================================================== a fuzz of the closed-form commands
+def _closed_form_runs():
+    from retrogressive.friction import glass_ballotini_2019
+
+    law = glass_ballotini_2019()
+    angles = ["0.001", "21", "27.5", "45", "89.999"]
+    for key in ("zeta1", "zeta2", "zeta3", "zeta4"):  # the law's limits, on them and just either side
+        value = math.degrees(getattr(law, key))
+        angles += [f"{value + d:.15g}" for d in (-1e-9, 0.0, 1e-12, 1e-6)]
+    for i, angle in enumerate(angles):
+        h = ("1um", "0.3596mm", "1mm", "1.1451mm", "100mm")[i % 5]
+        yield ("bounds", "--angle", angle)
+        yield ("wave", "--angle", angle, "--h0", h)
+        yield ("stability", "--angle", angle, "--h", h, "--viscous")
+        yield ("channel", "--angle", angle, "--thickness", h, "--points", "5")
+        yield ("channel", "--angle", angle, "--flux", ("1e-12cm3/s", "0.01cm3/s", "1000cm3/s")[i % 3], "--points", "5")
+        yield ("wave", "--angle", angle, "--h0", h, "--material", "pouliquen_forterre_2002")
+        yield ("channel", "--angle", angle, "--flux", "0.01cm3/s", "--points", "5", "--material", "pouliquen_forterre_2002")
+
+
+def test_closed_form_commands_answer_or_refuse_at_the_laws_limits():
+    """Every run answers (exit 0, valid JSON, no NaN in the table) or refuses in one line (exit 2): the fuzz that found
+    the channel tracebacks above, cut to the law's limits (about 300 runs, a few seconds)."""
+    import re
+
+    problems = []
+    runner = CliRunner()
+    for args in _closed_form_runs():
+        for extra in ((), ("--json",)):
+            res = runner.invoke(cli, [*args, *extra], catch_exceptions=True)
+            if res.exception is not None and not isinstance(res.exception, SystemExit):
+                problems.append((args, extra, f"{type(res.exception).__name__}: {res.exception}"))
+            elif res.exit_code not in (0, 2):
+                problems.append((args, extra, f"exit {res.exit_code}"))
+            elif res.exit_code == 0 and extra:
+                json.loads(res.output)
+            elif res.exit_code == 0 and re.search(r"\bnan\b", res.output, re.I):
+                problems.append((args, extra, "NaN printed"))
+    assert not problems, problems[:5]
