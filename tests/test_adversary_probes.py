@@ -373,3 +373,16 @@ def test_closed_form_commands_answer_or_refuse_at_the_laws_limits():
             elif res.exit_code == 0 and re.search(r"\bnan\b", res.output, re.I):
                 problems.append((args, extra, "NaN printed"))
     assert not problems, problems[:5]
+
+
+def test_a_tap_too_small_for_the_grid_says_so_instead_of_no_grains(tmp_path):
+    """On 24 x 12 cells the default tap (radius 2 mm on dx = 2.5 mm) "covers no grains ... move it onto the layer",
+    though it sits on the layer: it covers no cell by half."""
+    one_error_line(invoke("simulate2d", "--cells-x", "24", "--cells-y", "12", "--t-end", "0.001", "--perturbation", "tap",
+                          "--out", tmp_path / "a.nc"), "no cell by half", "dx = 2.5 mm", "larger radius or more cells")
+
+
+def test_the_viscous_angle_message_gives_the_angle_as_typed(tmp_path):
+    line = one_error_line(invoke("simulate", "--angle", "60", "--viscous", "--cells", "50", "--t-end", "0.01",
+                                 "--out", tmp_path / "a.nc"), "slope angle 60 deg")
+    assert "59.99999" not in line

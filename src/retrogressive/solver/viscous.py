@@ -81,7 +81,7 @@ def viscous_coefficient(law, zeta: float) -> float:
                               f"{type(law).__name__} has no {attr}")
     lo, hi = law.zeta1, law.zeta2
     if not (math.isfinite(zeta) and lo < zeta < hi):
-        raise DomainError(f"viscous coefficient nu is undefined at slope angle {math.degrees(zeta)!r} deg; "
+        raise DomainError(f"viscous coefficient nu is undefined at slope angle {math.degrees(zeta):.12g} deg; "
                           f"valid angles are (zeta1, zeta2) = ({math.degrees(lo):.6g}, {math.degrees(hi):.6g}) deg")
     t = math.tan(zeta)
     mu1, mu2 = math.tan(law.zeta1), math.tan(law.zeta2)

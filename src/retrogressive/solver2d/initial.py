@@ -158,5 +158,9 @@ def perturb_2d(grid: Grid2D, h: np.ndarray, perturbation: Perturbation2D, *,
         raise ConfigError(f"{where} removes no grains (there is no layer there), so it would do nothing; "
                           f"move it onto the layer")
     if kind is Perturbation2DKind.TAP and not np.any(u):
+        if np.any((disc > 0) & (h > 0)):  # grains under the disc, but no cell half covered: the grid, not the place
+            raise ConfigError(f"{where} covers no cell by half or more on this grid (dx = {grid.dx * 1e3:.3g} mm, "
+                              f"dy = {grid.dy * 1e3:.3g} mm), so it would tap nothing; use a larger radius or more "
+                              f"cells")
         raise ConfigError(f"{where} covers no grains, so it would do nothing; move it onto the layer")
     return h, u, v
