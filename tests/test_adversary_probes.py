@@ -386,3 +386,15 @@ def test_the_viscous_angle_message_gives_the_angle_as_typed(tmp_path):
     line = one_error_line(invoke("simulate", "--angle", "60", "--viscous", "--cells", "50", "--t-end", "0.01",
                                  "--out", tmp_path / "a.nc"), "slope angle 60 deg")
     assert "59.99999" not in line
+
+
+def test_a_fit_that_ends_at_the_edge_of_its_range_says_it_is_not_meaningful(tmp_path):
+    """One stop point at 45 deg (no steady flow there) gave zeta1 = 0.000 +/- 729 deg, [-3135, 3135] deg, exit 0, with
+    no word that the fit had failed."""
+    csv = tmp_path / "d.csv"
+    csv.write_text("kind,angle_deg,h_mm,speed_cm_s,observed\n" + "".join(
+        f"stop,{a},{h},,\n" for a, h in ((24, 1.2), (26, 0.7), (28, 0.4), (22, 3), (45, 1))))
+    data = _json("fit", csv)
+    assert any("zeta1" in note and "not meaningful" in note for note in data["notes"]), data["notes"]
+    good = _json("fit", EXAMPLES / "my_grains.csv")
+    assert not any("not meaningful" in note for note in good["notes"])

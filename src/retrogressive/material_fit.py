@@ -112,6 +112,10 @@ def _fixed(name: str, value: float, method: str) -> Estimate:
                     method=method)
 
 
+_EDGE = 1e-4
+"""A fitted angle within this (rad) of 0 or 90 deg sits at the bound of the search: the fit did not find it."""
+
+
 def _core_fit(data: MaterialData, base: HystereticFriction, name: str):
     """The fit itself (no bootstrap): (law, estimates, notes, failure)."""
     stop, start, wave, fail = (data.select(k) for k in ("stop", "start", "wave", "failure"))
@@ -143,6 +147,13 @@ def _core_fit(data: MaterialData, base: HystereticFriction, name: str):
     else:
         for key in ("zeta1", "zeta2", "zeta3", "L"):
             est[key] = _fixed(key, getattr(law, key), f"not fitted (from base law {base.name})")
+    if shape_fit is not None:
+        for key in shape_fit[0]:
+            value = getattr(law, key)
+            if key != "L" and not (_EDGE < value < math.pi / 2 - _EDGE):  # a stop point at 45 deg gave zeta1 = 0.000
+                notes.append(f"{key} = {math.degrees(value):.4g} deg lies at the edge of its search range (0, 90) deg: "
+                             f"the points do not determine it and this fit is not meaningful; look for a point the "
+                             f"law cannot reach among the residuals")
     est["beta"] = _fixed("beta", law.beta, f"not fitted (from base law {base.name}; Pouliquen 1999a)")
 
     failure = None
