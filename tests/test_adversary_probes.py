@@ -398,3 +398,12 @@ def test_a_fit_that_ends_at_the_edge_of_its_range_says_it_is_not_meaningful(tmp_
     assert any("zeta1" in note and "not meaningful" in note for note in data["notes"]), data["notes"]
     good = _json("fit", EXAMPLES / "my_grains.csv")
     assert not any("not meaningful" in note for note in good["notes"])
+
+
+def test_dash_is_not_taken_for_a_file_name(tmp_path):
+    """`--out -` wrote a netCDF file named '-' (the shell's name for standard output); `fit -` said "does not exist"."""
+    one_error_line(invoke("simulate", "--cells", "50", "--t-end", "0.01", "--out", "-", cwd=tmp_path),
+                   "standard output is not supported")
+    one_error_line(invoke("reproduce", "--quick", "--out", "-", cwd=tmp_path), "standard output is not supported")
+    one_error_line(invoke("fit", "-", cwd=tmp_path), "standard input is not supported")
+    assert list(tmp_path.iterdir()) == []

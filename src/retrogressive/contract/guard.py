@@ -134,6 +134,9 @@ def check_output_file(path: str | os.PathLike, *, force: bool = False, what: str
     text = os.fspath(path)
     if not str(text).strip():
         raise OutputError(f"{what} {text!r} is empty; give a file name")
+    if str(text) == "-":  # the shell's convention for standard output: a file named '-' would surprise
+        raise OutputError(f"{what} '-': writing to standard output is not supported; give a file name "
+                          f"(./- for a file of that name)")
     target = Path(text)
     if target.is_dir():
         raise OutputError(f"{what} {text!r} is a folder; give a file name inside it")
@@ -156,6 +159,8 @@ def check_output_dir(path: str | os.PathLike, *, what: str = "--out", force: boo
     text = os.fspath(path)
     if not str(text).strip():
         raise OutputError(f"{what} {text!r} is empty; give a folder name")
+    if str(text) == "-":
+        raise OutputError(f"{what} '-': writing to standard output is not supported; give a folder name")
     folder = Path(text)
     if folder.is_symlink() and not folder.is_dir():
         raise OutputError(f"{what} {text!r} is a symbolic link to no folder")

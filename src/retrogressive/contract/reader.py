@@ -93,6 +93,8 @@ def open_regular(path: str | os.PathLike, *, what: str = "file") -> int:
     try:
         fd = os.open(name, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
     except FileNotFoundError:
+        if str(name) == "-":  # the shell's convention for standard input, which no reader takes
+            raise ConfigError(f"{what} '-': reading standard input is not supported; give a file name") from None
         raise ConfigError(f"{what} {name!r} does not exist") from None
     except IsADirectoryError:
         raise ConfigError(f"{what} {name!r} is a folder; give a file") from None
