@@ -407,3 +407,12 @@ def test_dash_is_not_taken_for_a_file_name(tmp_path):
     one_error_line(invoke("reproduce", "--quick", "--out", "-", cwd=tmp_path), "standard output is not supported")
     one_error_line(invoke("fit", "-", cwd=tmp_path), "standard input is not supported")
     assert list(tmp_path.iterdir()) == []
+
+
+def test_the_thinnest_critical_point_has_one_key_for_every_law():
+    """bounds gave h* as h_star for the presets and as h_critical_min for a law of one's own (the same quantity:
+    0.3596 mm at 27.5 deg for the preset written as functions)."""
+    preset = _json("bounds", "--angle", "27.5")
+    own = _json("bounds", "--angle", "27.5", "--material", OWN_LAW)
+    assert "h_critical_min" not in own
+    assert own["h_star"] == pytest.approx(preset["h_star"], rel=1e-9)

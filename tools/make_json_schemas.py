@@ -119,8 +119,8 @@ KEYS: K = {
     "h0_max": (QUANTITY, "Upper bound of h0 for a retrogressive wave (5.18), = h_start, in m; \"inf\" below zeta3."),
     "h_start": (QUANTITY, "h_start(zeta), the thickest layer that stays static (3.11), in m; \"inf\" below zeta3."),
     "h_stop": (QUANTITY, "h_stop(zeta), the thickness at which a steady flow stops (3.10), in m."),
-    "h_star": (QUANTITY, "h*(zeta), the thinnest dynamic steady flow (Fr = beta*, 3.12), in m."),
-    "h_critical_min": (QUANTITY, "Thinnest critical point h* found by root finding on the law's own mu, in m."),
+    "h_star": (QUANTITY, "h*(zeta), the thinnest dynamic steady flow (Fr = beta*, 3.12), which is the thinnest "
+                         "critical point of a wave; for a law of one's own found by root finding on its mu; in m."),
     "angle_min_deg": (NUMBER, "Smallest slope angle of a retrogressive wave on this layer (5.21) in degrees."),
     "angle_max_deg": (NUMBER, "Largest slope angle of a retrogressive wave on this layer (5.20) in degrees."),
     # --------------------------------------------------------------------- simulations

@@ -86,7 +86,7 @@ def _own_law_bounds(law, material: str, angle: float | None, h0: float | None, a
         _no_wave_at_angle(law, material, angle, str(exc), as_json, own=True)
         return
     data = {"angle_deg": display_degrees(angle), "h0_min": lo, "h0_max": hi, "h_start": hi,
-            "h_critical_min": h_star, "waves_exist": lo < hi, **law_summary(law, material)}
+            "h_star": h_star, "waves_exist": lo < hi, **law_summary(law, material)}
     rows = [
         ("material", law_text(law, material)),
         ("slope angle", fmt_deg(angle, 3)),
@@ -113,14 +113,16 @@ def _no_wave_at_angle(law, material: str, angle: float, reason: str, as_json: bo
         except RetrogressiveError as exc:
             data[key], data[f"{key}_reason"] = None, " ".join(str(exc).split())
 
-    keys = ("h0_min", "h0_max", "h_start", "h_critical_min") if own else \
+    keys = ("h0_min", "h0_max", "h_start", "h_star") if own else \
         ("h_stop", "h_start", "h_star", "h0_min", "h0_max", "wave_speed_min", "wave_speed_max")
     for key in keys:
-        if key == "h_stop":
+        if own:
+            data[key], data[f"{key}_reason"] = None, reason
+        elif key == "h_stop":
             value(key, lambda: law.h_stop(angle))
         elif key == "h_star":
             value(key, lambda: law.h_star(angle))
-        elif key == "h_start" and not own:
+        elif key == "h_start":
             value(key, lambda: law.h_start(angle))
         else:
             data[key], data[f"{key}_reason"] = None, reason
