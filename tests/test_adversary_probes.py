@@ -416,3 +416,13 @@ def test_the_thinnest_critical_point_has_one_key_for_every_law():
     own = _json("bounds", "--angle", "27.5", "--material", OWN_LAW)
     assert "h_critical_min" not in own
     assert own["h_star"] == pytest.approx(preset["h_star"], rel=1e-9)
+
+
+def test_the_viscous_coefficient_has_one_key():
+    """stability said "nu" (described as m^2/s) and channel "viscous_nu" (m^1.5/s) for the same coefficient."""
+    a = _json("stability", "--angle", "28", "--h", "1mm", "--viscous")
+    b = _json("channel", "--angle", "28", "--thickness", "0.6mm", "--points", "5")
+    assert "nu" not in a and a["viscous_nu"] == pytest.approx(b["viscous_nu"], rel=1e-12)
+    schema = json.loads((Path(__file__).resolve().parents[1] / "src" / "retrogressive" / "contract" / "schemas"
+                         / "stability.json").read_text())
+    assert "m^1.5/s" in schema["properties"]["viscous_nu"]["description"]

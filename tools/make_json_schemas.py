@@ -298,7 +298,6 @@ KEYS: K = {
     "most_unstable_wavelength": (QUANTITY, "Wavelength of the fastest-growing mode in m."),
     "cutoff_wavenumber": (QUANTITY, "Wavenumber above which modes decay in 1/m."),
     "cutoff_frequency": (QUANTITY, "Frequency above which modes decay in Hz."),
-    "nu": (QUANTITY, "Kinematic viscosity coefficient of the viscous term in m^2/s."),
     # --------------------------------------------------------------------- lambda
     "mean_speed": (NUMBER, "Depth-averaged speed ubar in m/s."),
     "ratio": (NUMBER, "surface_speed / mean_speed, dimensionless."),

@@ -172,6 +172,7 @@ JSON_RENAMES: dict[str, dict[str, str]] = {
     "spacetime": {"front_speed": "wave_speed", "front_speed_stderr": "wave_speed_stderr"},
     "synthesize": {"front_speed": "wave_speed", "front_speed_window": "wave_speed_window"},
     "profiles": {"scans": "scan_count"},
+    "stability": {"nu": "viscous_nu"},  # the coefficient of the viscous term, as channel and the netCDF attributes name it
 }
 """Library keys renamed at the CLI so that one quantity has one key in every --json (docs/reference/json.md)."""
 JSON_REASONS: dict[str, dict[str, str]] = {
@@ -195,8 +196,8 @@ JSON_REASONS: dict[str, dict[str, str]] = {
     "synthesize": {"wave_speed": "the simulation's front never climbed (no front track to fit)",
                    "wave_speed_window": "wave_speed", "run_wave_speed": "simulation_reason",
                    "surface_speed": "simulation_reason", "h_inf": "simulation_reason", "u_inf": "simulation_reason"},
-    "stability": {"growth_rate": "note", "most_unstable_wavelength": "note", "cutoff_wavenumber": "note",
-                  "cutoff_frequency": "note", "nu": "inviscid: no viscous term (give --viscous)",
+    "stability": {"growth_rate": "note", "phase_speed": "note", "most_unstable_wavelength": "note", "cutoff_wavenumber": "note",
+                  "cutoff_frequency": "note", "viscous_nu": "inviscid: no viscous term (give --viscous)",
                   "wavelength": "not given (--wavelength): growth_rate is that of the most unstable wavelength"},
     "sweep": {"match_fraction_away_from_boundaries": "every point lies next to a boundary of the exact phase diagram",
               "worst_speed_error": NO_WAVE_IN_BOTH, "worst_speed_error_away_from_boundaries": NO_WAVE_IN_BOTH,
