@@ -104,6 +104,7 @@ def cases(tmp: Path, synthetic) -> dict[str, list[tuple[str, dict]]]:
     add("stability", "inviscid", "--angle", "30", "--h", "2mm")
     add("stability", "viscous", "--angle", "30", "--h", "2mm", "--viscous")
     add("stability", "no steady flow", "--angle", "20", "--h", "2mm")
+    add("stability", "stable", "--angle", "28", "--h", "1mm", "--viscous")
     add("lambda", "lambda", "--surface-speed", "8.5", "--mean-speed", "3.2")
     add("spacetime", "movie", str(folder / "movie"), "--fps", "100", "--scale", "3")
     add("profiles", "auto", str(folder / "scans.csv"))
