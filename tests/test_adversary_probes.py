@@ -426,3 +426,19 @@ def test_the_viscous_coefficient_has_one_key():
     schema = json.loads((Path(__file__).resolve().parents[1] / "src" / "retrogressive" / "contract" / "schemas"
                          / "stability.json").read_text())
     assert "m^1.5/s" in schema["properties"]["viscous_nu"]["description"]
+
+
+def test_two_sweeps_sharing_one_store_take_turns(tmp_path):
+    """Two sweeps with different --out and one --store each computed every point (the lock was on --out only)."""
+    from retrogressive.contract.guard import OutputLock
+
+    store = tmp_path / "shared.points"
+    with OutputLock(store, what="--store"):
+        one_error_line(invoke("sweep", "--angles", "27.5", "--h0", "1mm", "--cells", "50", "--t-end", "0.01",
+                              "--workers", "0", "--store", store, "--out", tmp_path / "b.nc"),
+                       "--store", "being written by another retrogressive run")
+    assert not (tmp_path / "b.nc").exists()
+    res = invoke("sweep", "--angles", "27.5", "--h0", "1mm", "--cells", "50", "--t-end", "0.01", "--workers", "0",
+                 "--store", store, "--out", tmp_path / "b.nc", "--json")
+    assert res.exit_code == 0, res.output
+    assert not list(tmp_path.glob(".*.lock"))

@@ -106,7 +106,8 @@ def sweep_command(config, angles, h0, cells, t_end, material, workers, scheduler
             for suffix in (".png", ".pdf"):
                 check_output_file(Path(figures_dir) / (stem + suffix), force=force, what="--figures")
 
-    with OutputLock(out):  # one sweep at a time per output (and so per store)
+    # one sweep at a time per output and per store (two outputs sharing one --store computed every point twice)
+    with OutputLock(out), OutputLock(store_path, what="--store"):
         try:
             run = run_sweep(spec, store_path, workers=workers, scheduler=scheduler,
                             progress=None if not as_json else False)
