@@ -442,3 +442,13 @@ def test_two_sweeps_sharing_one_store_take_turns(tmp_path):
                  "--store", store, "--out", tmp_path / "b.nc", "--json")
     assert res.exit_code == 0, res.output
     assert not list(tmp_path.glob(".*.lock"))
+
+
+def test_a_folder_with_another_programs_sweep_json_is_not_a_store_of_another_configuration(tmp_path):
+    """It was "holds points of a different configuration (digest None vs ...; differs in: ... and 37 more)"."""
+    store = tmp_path / "mine"
+    store.mkdir()
+    (store / "sweep.json").write_text("{}")
+    one_error_line(invoke("sweep", "--angles", "27.5", "--h0", "1mm", "--cells", "50", "--t-end", "0.01", "--workers",
+                          "0", "--store", store, "--out", tmp_path / "s.nc"), "not a retrogressive sweep store")
+    assert (store / "sweep.json").read_text() == "{}"

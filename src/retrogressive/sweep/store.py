@@ -119,6 +119,9 @@ class PointStore:
             except (ConfigError, ValueError) as exc:
                 raise ConfigError(f"the sweep store {str(path)!r} has an unreadable {SPEC_FILE} ({exc}); "
                                   f"remove the folder to start afresh") from None
+            if not isinstance(stored.get("digest"), str):  # "{}" or another program's sweep.json: no store of ours
+                raise ConfigError(f"the folder {str(path)!r} holds a {SPEC_FILE} that is not a retrogressive sweep "
+                                  f"store's (it has no digest); choose another --store (or --out), or remove it")
             if stored.get("digest") != store.digest:
                 raise ConfigError(
                     f"the sweep store {str(path)!r} holds points of a different configuration (digest "
