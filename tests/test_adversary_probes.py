@@ -452,3 +452,11 @@ def test_a_folder_with_another_programs_sweep_json_is_not_a_store_of_another_con
     one_error_line(invoke("sweep", "--angles", "27.5", "--h0", "1mm", "--cells", "50", "--t-end", "0.01", "--workers",
                           "0", "--store", store, "--out", tmp_path / "s.nc"), "not a retrogressive sweep store")
     assert (store / "sweep.json").read_text() == "{}"
+
+
+@pytest.mark.parametrize("command", ["simulate", "simulate2d"])
+def test_a_layer_too_thin_for_the_dry_threshold_names_h0_and_its_minimum(tmp_path, command):
+    """--h0 "1e-300 m" said "dry_thickness = 1e-09 m must be at most 0.01 h0 = 1e-302 m", naming neither the option
+    the user gave nor the thinnest layer allowed."""
+    one_error_line(invoke(command, "--h0", "1e-300", "m", "--out", tmp_path / "a.nc"), "h0 = 1e-300 m", "h0 >= 1e-07 m",
+                   "dry_thickness")

@@ -118,9 +118,11 @@ class FailureCase:
         if not (0 < self.layer_end <= self.length):
             raise ConfigError(f"layer_end = {self.layer_end!r} m must lie in (0, length = {self.length!r} m]")
         if self.h0 > 0 and self.options.dry_thickness > DRY_FRACTION_OF_H0 * self.h0:
-            raise ConfigError(f"dry_thickness = {self.options.dry_thickness!r} m must be at most "
-                              f"{DRY_FRACTION_OF_H0:g} h0 = {DRY_FRACTION_OF_H0 * self.h0:g} m; a layer thinner than it "
-                              f"counts as dry and never moves")
+            raise ConfigError(f"h0 = {self.h0:g} m is too thin for the dry threshold dry_thickness = "
+                              f"{self.options.dry_thickness!r} m: it must be at most {DRY_FRACTION_OF_H0:g} h0 "
+                              f"(= {DRY_FRACTION_OF_H0 * self.h0:g} m), so h0 >= "
+                              f"{self.options.dry_thickness / DRY_FRACTION_OF_H0:g} m; a layer thinner than dry_thickness counts "
+                              f"as dry and never moves (give a thicker h0 or a smaller [numerics] dry_thickness_m)")
         # Memory: the stepper, the stored snapshots of h and u (twice while the Dataset is built), the time series.
         snapshots = self.t_end / self.output_interval + 2
         samples = self.t_end / self.diagnostic_interval + 2

@@ -113,8 +113,11 @@ class PointFailureCase:
             if not (math.isfinite(value) and value > 0):
                 raise ConfigError(f"{name} = {value!r} s must be a finite number > 0")
         if self.h0 > 0 and self.options.dry_thickness > DRY_FRACTION_OF_H0 * self.h0:
-            raise ConfigError(f"dry_thickness = {self.options.dry_thickness!r} m must be at most "
-                              f"{DRY_FRACTION_OF_H0:g} h0 = {DRY_FRACTION_OF_H0 * self.h0:g} m")
+            raise ConfigError(f"h0 = {self.h0:g} m is too thin for the dry threshold dry_thickness = "
+                              f"{self.options.dry_thickness!r} m: it must be at most {DRY_FRACTION_OF_H0:g} h0 "
+                              f"(= {DRY_FRACTION_OF_H0 * self.h0:g} m), so h0 >= "
+                              f"{self.options.dry_thickness / DRY_FRACTION_OF_H0:g} m; a layer thinner than dry_thickness counts "
+                              f"as dry and never moves (give a thicker h0 or a smaller [numerics] dry_thickness_m)")
         sides = {s: Boundary.parse(self.boundaries.get(s, Boundary.CLOSED), where=f"{s} boundary") for s in SIDES}
         unknown = set(self.boundaries) - set(SIDES)
         if unknown:
