@@ -224,9 +224,9 @@ def _solver_options(options, *, preset, **overrides):
         options = SolverOptions.preset(preset, dry_thickness=options.dry_thickness,
                                        release_scale=options.release_scale, backend=options.backend)
     given = {k: v for k, v in overrides.items() if v is not None}
-    for name, flag in (("cfl", "--cfl"), ("limiter_theta", "--limiter-theta")):
+    for name, flag, valid in (("cfl", "--cfl", "(0, 0.5]"), ("limiter_theta", "--limiter-theta", "[1, 2]")):
         if name in given and not (given[name] == given[name]):
-            raise ConfigError(f"{flag} {given[name]!r} must be a number")
+            raise ConfigError(f"{flag} {given[name]!r} must be a number in {valid}")
     return replace(options, **given)
 
 

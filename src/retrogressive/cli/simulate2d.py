@@ -159,7 +159,7 @@ def simulate2d_command(config, angle, h0, length, width, cells_x, cells_y, t_end
         note_compiling(law)
     if cfl is not None:
         if not cfl == cfl:
-            raise ConfigError(f"--cfl {cfl!r} must be a number")
+            raise ConfigError(f"--cfl {cfl!r} must be a number in (0, 0.25] (2-D)")
         options = replace(options, cfl=cfl)
     if step_rule is not None:
         options = replace(options, step_rule=step_rule)
