@@ -460,3 +460,13 @@ def test_a_layer_too_thin_for_the_dry_threshold_names_h0_and_its_minimum(tmp_pat
     the user gave nor the thinnest layer allowed."""
     one_error_line(invoke(command, "--h0", "1e-300", "m", "--out", tmp_path / "a.nc"), "h0 = 1e-300 m", "h0 >= 1e-07 m",
                    "dry_thickness")
+
+
+def test_a_sweep_of_millions_of_points_is_refused_at_once(tmp_path):
+    """3000 x 3000 passed the axis limit and spent minutes checking a store of 9 million records, with no word."""
+    import time
+
+    start = time.perf_counter()
+    one_error_line(invoke("sweep", "--angles", "24:30:3000", "--h0", "0.4mm:1.6mm:3000", "--workers", "0",
+                          "--out", tmp_path / "s.nc"), "9000000 points", "1000000", "split")
+    assert time.perf_counter() - start < 10 and list(tmp_path.iterdir()) == []

@@ -36,6 +36,10 @@ __all__ = [
 MAX_AXIS_POINTS = 10_000
 """Most points on one axis of a sweep (a typo such as 24:30:1300000 would otherwise run for ever)."""
 
+MAX_SWEEP_POINTS = 1_000_000
+"""Most points of one sweep: two axes of 3000 points each passed the axis limit, then spent minutes checking a
+store of 9 million records before the first run, with no word (split a larger study into several sweeps)."""
+
 RECORD_SCHEMA = 2
 """Version of the per-point record; part of the digest, so a store of an older layout is refused."""
 
@@ -61,6 +65,9 @@ class SweepSpec:
         object.__setattr__(self, "h0s", tuple(float(h) for h in self.h0s))
         _check_axis(self.angles, "angle", lambda a: 0.0 < a < math.pi / 2, "(0, 90) deg", math.degrees, "deg")
         _check_axis(self.h0s, "h0", lambda h: h > 0.0, "(0, inf) m", lambda h: h * 1e3, "mm")
+        if self.size > MAX_SWEEP_POINTS:
+            raise ConfigError(f"a sweep of {len(self.angles)} angles x {len(self.h0s)} thicknesses = {self.size} points "
+                              f"is more than {MAX_SWEEP_POINTS}; split it into several sweeps")
         if not isinstance(self.case.friction, HystereticFriction):
             raise ConfigError(
                 f"a sweep needs the hysteretic friction law (its exact phase diagram is the reference); "
