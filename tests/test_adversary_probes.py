@@ -470,3 +470,22 @@ def test_a_sweep_of_millions_of_points_is_refused_at_once(tmp_path):
     one_error_line(invoke("sweep", "--angles", "24:30:3000", "--h0", "0.4mm:1.6mm:3000", "--workers", "0",
                           "--out", tmp_path / "s.nc"), "9000000 points", "1000000", "split")
     assert time.perf_counter() - start < 10 and list(tmp_path.iterdir()) == []
+
+
+def test_a_law_that_prints_cannot_break_the_json(tmp_path):
+    """A print() in a law of one's own (at import or in mu) went to stdout before the JSON document."""
+    import subprocess
+    import sys
+
+    law = tmp_path / "chatty.py"
+    law.write_text("import numpy as np\nfrom retrogressive.friction import CallableFriction\nprint('loading my law')\n"
+                   "def mu(h, Fr):\n    print('evaluating')\n    return 0.5 + 0 * h\n"
+                   "LAW = CallableFriction(mu_function=mu, name='chatty')\n")
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1] / "src")}
+    for args in (["wave", "--angle", "27.5", "--h0", "1mm"],
+                 ["simulate", "--cells", "50", "--t-end", "0.01", "--backend", "numpy", "--out", str(tmp_path / "a.nc")]):
+        proc = subprocess.run([sys.executable, "-m", "retrogressive", *args, "--material", f"{law}:LAW", "--json"],
+                              capture_output=True, text=True, timeout=300, env=env)
+        assert proc.returncode == 0, proc.stderr
+        json.loads(proc.stdout)  # the JSON alone
+        assert "loading my law" in proc.stderr and "loading my law" not in proc.stdout

@@ -25,7 +25,7 @@ import click
 from ..errors import ConfigError, RetrogressiveError
 from ..friction import MATERIALS
 from ..contract.clitypes import AngleType, QuantityType, UnitCommand, typed_degrees
-from ..contract.jsonout import complete_reasons, json_value, rename_keys, to_json
+from ..contract.jsonout import complete_reasons, json_stream, json_value, rename_keys, to_json
 
 DEFAULT_MATERIAL = "glass_ballotini_2019"
 EXIT_USAGE = 2
@@ -227,7 +227,7 @@ def emit(data: dict[str, Any], as_json: bool, rows: Iterable[tuple[str, str]], t
          command: str | None = None) -> None:
     """Print ``data`` as the JSON of ``command`` (:func:`json_record`), or ``rows`` of (label, value) as a table."""
     if as_json:
-        click.echo(json_record(command or "", data))
+        click.echo(json_record(command or "", data), file=json_stream())
         return
     rows = list(rows)
     width = max(len(label) for label, _ in rows)

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import click
 
-from ..contract.jsonout import complete_reasons, to_json
+from ..contract.jsonout import complete_reasons, json_stream, to_json
 from ._common import UnitCommand, json_safe, material_option
 
 
@@ -81,7 +81,7 @@ def fit_command(data_file: str, out: str | None, force: bool, plot_dir: str | No
         payload = si_fit(result.to_dict(), bootstrap)
         payload["files"] = written
         payload["material_toml"] = material_toml(result.law)
-        click.echo(to_json(complete_reasons(json_safe(payload))))
+        click.echo(to_json(complete_reasons(json_safe(payload))), file=json_stream())
         return
     click.echo(f"Fit of {data.source}: " + ", ".join(f"{data.count(k)} {k}" for k in ("stop", "start", "wave", "failure")))
     click.echo(f"  {'parameter':<10} {'value':>10} {'1 sigma':>10}   {'95% interval':<24} method")

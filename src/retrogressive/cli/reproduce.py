@@ -11,6 +11,7 @@ from pathlib import Path
 
 import click
 
+from ..contract.jsonout import json_stream
 from ._common import UnitCommand, material_option
 
 REPORT_FILES = ("report.html", "report.json", "comparison.json")
@@ -64,7 +65,7 @@ def reproduce_command(out_dir: Path, quick: bool, paper_only: bool, force: bool,
         page = reproduce(out_dir, quick=quick, force=force, progress=progress, paper_only=paper_only)
     report = json.loads((page.parent / "report.json").read_text(encoding="utf-8"))
     if as_json:
-        click.echo(json.dumps(report, indent=2, ensure_ascii=False))
+        click.echo(json.dumps(report, indent=2, ensure_ascii=False), file=json_stream())
         return
     from ..figures.report import summary_lines
 
@@ -101,7 +102,7 @@ def _reproduce_material(out_dir, material, data_file, quick, force, as_json, pro
                                   progress=progress)
     report = json.loads((page.parent / "report.json").read_text(encoding="utf-8"))
     if as_json:
-        click.echo(json.dumps(report, indent=2, ensure_ascii=False))
+        click.echo(json.dumps(report, indent=2, ensure_ascii=False), file=json_stream())
         return
     click.echo(f"figures 6 and 9-13 for material {law.name}: " + ", ".join(report["figures"]))
     click.echo(f"report: {page}")

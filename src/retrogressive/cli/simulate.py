@@ -9,6 +9,7 @@ import click
 
 from ..errors import ConfigError, SimulationBlowUp
 from ..contract.clitypes import QuantityType
+from ..contract.jsonout import json_stream
 from ._common import ANGLE, DOMAIN_LENGTH, LENGTH, TIME, UnitCommand, display_degrees, is_own_law, json_record, \
     material_option, note_compiling, user_law_errors, bed_fields, check_source_values, release_case_fields
 
@@ -189,7 +190,7 @@ def simulate_command(config, angle, h0, length, layer_end, cells, t_end, perturb
 
             summary["viscous_note"] = VERIFICATION
         if as_json:
-            click.echo(json_record("simulate", summary, indent=None))
+            click.echo(json_record("simulate", summary, indent=None), file=json_stream())
         else:
             _print_summary(summary)
 

@@ -11,6 +11,7 @@ import click
 from ..errors import ConfigError, SimulationBlowUp
 from ..solver.problem import LIMITERS, VISCOUS_FORMS
 from ..contract.clitypes import QuantityType
+from ..contract.jsonout import json_stream
 from ._common import ANGLE, DOMAIN_LENGTH, LENGTH, SIGNED_LENGTH, TIME, UnitCommand, display_degrees, is_own_law, json_record, \
     material_option, note_compiling, user_law_errors, bed_fields, check_source_values, release_case_fields
 
@@ -210,7 +211,7 @@ def simulate2d_command(config, angle, h0, length, width, cells_x, cells_y, t_end
 
             summary["viscous_note"] = VERIFICATION
         if as_json:
-            click.echo(json_record("simulate2d", summary, indent=None))
+            click.echo(json_record("simulate2d", summary, indent=None), file=json_stream())
         else:
             _print_summary(summary)
 

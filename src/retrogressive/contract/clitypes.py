@@ -172,7 +172,19 @@ def join_unit_words(command: click.Command, args: list[str]) -> list[str]:
 
 
 class UnitCommand(click.Command):
-    """A click command whose quantity options accept their unit as a separate word (``--h0 1 mm``)."""
+    """A click command whose quantity options accept their unit as a separate word (``--h0 1 mm``).
+
+    With ``--json`` (the parameter ``as_json``) the command runs with stdout sent to stderr, and the JSON document
+    is written to the real stdout (:func:`retrogressive.contract.jsonout.json_stream`): a law of one's own that
+    prints cannot break the JSON a script reads."""
 
     def parse_args(self, ctx: click.Context, args: list[str]) -> list[str]:
         return super().parse_args(ctx, join_unit_words(self, args))
+
+    def invoke(self, ctx: click.Context) -> Any:
+        if ctx.params.get("as_json"):
+            from .jsonout import stdout_to_stderr
+
+            with stdout_to_stderr():
+                return super().invoke(ctx)
+        return super().invoke(ctx)

@@ -21,6 +21,31 @@ import sys
 from typing import Any, Mapping
 
 
+_REAL_STDOUT: list[Any] = []
+
+
+def json_stream() -> Any:
+    """Where the one JSON document goes: the command's real standard output, also while :func:`stdout_to_stderr`
+    sends everything else printed there (a law of one's own that prints) to stderr."""
+    return _REAL_STDOUT[-1] if _REAL_STDOUT else sys.stdout
+
+
+class stdout_to_stderr:
+    """While a command runs with --json, anything else printed on stdout (a ``print`` in a law of one's own, a
+    library's chatter) goes to stderr, so that stdout holds the JSON document alone; :func:`json_stream` is the
+    real stdout."""
+
+    def __enter__(self) -> "stdout_to_stderr":
+        _REAL_STDOUT.append(sys.stdout)
+        self._saved = sys.stdout
+        sys.stdout = sys.stderr
+        return self
+
+    def __exit__(self, *exc_info: Any) -> None:
+        sys.stdout = self._saved
+        _REAL_STDOUT.pop()
+
+
 def missing(key: str, reason: str) -> dict[str, Any]:
     """``{key: None, key + "_reason": reason}``: a value that does not exist, and why."""
     return {key: None, f"{key}_reason": str(reason)}
@@ -67,7 +92,7 @@ def to_json(record: Mapping[str, Any], *, indent: int | None = 2) -> str:
 
 def emit(record: Mapping[str, Any], *, indent: int | None = 2, file: Any = None) -> None:
     """Print ``record`` as JSON (one document, then a newline) on stdout or ``file``."""
-    stream = sys.stdout if file is None else file
+    stream = json_stream() if file is None else file
     stream.write(to_json(record, indent=indent) + "\n")
     stream.flush()
 
