@@ -489,3 +489,11 @@ def test_a_law_that_prints_cannot_break_the_json(tmp_path):
         assert proc.returncode == 0, proc.stderr
         json.loads(proc.stdout)  # the JSON alone
         assert "loading my law" in proc.stderr and "loading my law" not in proc.stdout
+
+
+@pytest.mark.parametrize("args,shown", [(("wave", "--angle", "27,5", "--h0", "1mm"), "'27.5'"),
+                                         (("wave", "--angle", "27.5", "--h0", "1,5mm"), "'1.5mm'"),
+                                         (("simulate", "--length", "1,5 m"), "'1.5 m'")])
+def test_a_decimal_comma_is_named_as_such(args, shown):
+    """"1,5mm" was "unknown unit ',5mm'" and "1,5 m" "is not a length"."""
+    one_error_line(invoke(*args), "decimal comma", shown)

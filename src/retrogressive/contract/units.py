@@ -117,6 +117,8 @@ def parse_quantity(text: str | float | int, kind: str, *, name: str = "value", p
     if isinstance(text, (int, float)):
         value, unit, digits = float(text), None, repr(float(text))
     else:
+        if re.match(r"^\s*[-+]?\d+,\d", text):  # "1,5mm", "1,5 m": a decimal comma, not a unit
+            raise DomainError(f"{name} {text!r} has a decimal comma; write a point: {text.strip().replace(',', '.', 1)!r}")
         match = _QUANTITY_RE.match(text)
         if not match:
             raise DomainError(f"{name} {text!r} is not a {kind.replace('_', ' ')}; write a number with a unit, "
@@ -252,6 +254,9 @@ def slope_angle_from_degrees(degrees: object, *, name: str = "slope angle") -> f
     try:
         value = float(degrees)  # type: ignore[arg-type]
     except (TypeError, ValueError):
+        if isinstance(degrees, str) and re.match(r"^\s*[-+]?\d+,\d+\s*$", degrees):
+            raise DomainError(f"{name} = {degrees!r} has a decimal comma; write a point: "
+                              f"{degrees.strip().replace(',', '.')!r}") from None
         raise DomainError(f"{name} = {degrees!r} is not an angle in degrees (e.g. 27.5)") from None
     lo, hi = SLOPE_ANGLE_RANGE_DEG
     if not (math.isfinite(value) and lo < value < hi):
