@@ -497,3 +497,14 @@ def test_a_law_that_prints_cannot_break_the_json(tmp_path):
 def test_a_decimal_comma_is_named_as_such(args, shown):
     """"1,5mm" was "unknown unit ',5mm'" and "1,5 m" "is not a length"."""
     one_error_line(invoke(*args), "decimal comma", shown)
+
+
+def test_the_bare_number_rule_is_quoted_only_where_it_applied():
+    from retrogressive.contract.units import parse_quantity
+    from retrogressive.errors import DomainError
+
+    with pytest.raises(DomainError) as info:
+        parse_quantity("0mm2", "area", name="--release-volume")
+    assert "bare number" not in str(info.value)  # was "(a bare number is refused: give the unit)" of "0mm2"
+    with pytest.raises(DomainError, match=r"\(a bare number means mm\)"):
+        parse_quantity("0", "thickness", name="--h0")
