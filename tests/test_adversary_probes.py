@@ -92,6 +92,12 @@ def test_check_folder_contents_accepts_own_files_and_refuses_links(tmp_path):
     (tmp_path / "movies").write_text("a file where a folder goes")
     with pytest.raises(OutputError, match="must be a folder"):
         check_folder_contents(tmp_path, folders=("movies",))
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    (tmp_path / "movies").unlink()
+    os.symlink(elsewhere, tmp_path / "movies")  # would have sent the movies into another folder
+    with pytest.raises(OutputError, match="must be a folder"):
+        check_folder_contents(tmp_path, folders=("movies",))
 
 
 # =========================================================================== "1 mm" in two words, everywhere
