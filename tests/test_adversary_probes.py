@@ -514,3 +514,14 @@ def test_the_bare_number_rule_is_quoted_only_where_it_applied():
     assert "bare number" not in str(info.value)  # was "(a bare number is refused: give the unit)" of "0mm2"
     with pytest.raises(DomainError, match=r"\(a bare number means mm\)"):
         parse_quantity("0", "thickness", name="--h0")
+
+
+@pytest.mark.parametrize("extra,word", [(("--angle", "20"), "lies outside (zeta1, zeta4)"),
+                                        (("--angle", "27.5", "--h0", "5mm"), "h0 must lie in")])
+def test_profiles_keeps_the_measurement_where_no_exact_wave_exists(tmp_path, extra, word):
+    """profiles --angle 20 (to compare with the exact wave) exited 2 and lost the measured profile."""
+    scans = tmp_path / "scans.csv"
+    res = invoke("synthesize", "--cells", "200", "--t-end", "0.1", "--scans", scans)
+    assert res.exit_code == 0, res.output
+    data = _json("profiles", scans, "--far-field", "1mm:5mm", *extra)
+    assert data["h0"] > 0 and data["exact_wave_speed"] is None and word in data["exact_wave_speed_reason"]

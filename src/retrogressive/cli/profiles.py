@@ -68,11 +68,22 @@ def profiles_command(scans: Path, speed: float | None, auto: bool, bin_width: fl
         ("far-field drift", _drift_text(prof)),
         ("noise", f"{fmt_mm(prof.noise)} per point"),
     ]
+    no_exact = None
     if angle is not None:
+        from ..errors import ExistenceError, NoWaveAtAngle
         from ..exact import wave_profile
 
         h0_exact = prof.h0 if h0 is None else h0
-        exact = wave_profile(law, angle, h0_exact, far_field_rtol=1e-4)
+        try:
+            exact = wave_profile(law, angle, h0_exact, far_field_rtol=1e-4)
+        except (ExistenceError, NoWaveAtAngle) as exc:  # no exact wave to compare with: the measured profile stands
+            no_exact = " ".join(str(exc).split())
+            data.update({"angle_deg": display_degrees(angle), "exact_h0": h0_exact, **law_summary(law, material)})
+            for key in ("exact_wave_speed", "exact_h_inf", "exact_thickness_drop", "exact_transition_length",
+                        "exact_rms_deviation"):
+                data[key], data[f"{key}_reason"] = None, no_exact
+            rows.append(("exact wave (section 5)", "none: " + no_exact))
+    if angle is not None and no_exact is None:
         sol = exact.solution
         xi = np.linspace(0.0, exact.xi_end, 20001)
         hx = exact.thickness(xi)
