@@ -525,3 +525,12 @@ def test_profiles_keeps_the_measurement_where_no_exact_wave_exists(tmp_path, ext
     assert res.exit_code == 0, res.output
     data = _json("profiles", scans, "--far-field", "1mm:5mm", *extra)
     assert data["h0"] > 0 and data["exact_wave_speed"] is None and word in data["exact_wave_speed_reason"]
+
+
+def test_lambda_has_one_range_in_every_command(tmp_path):
+    """wave took lambda in [0, 500] (0: the plug flow), synthesize refused 0 ("must lie in (0, 500]")."""
+    res = invoke("synthesize", "--cells", "100", "--t-end", "0.02", "--scans", tmp_path / "s.csv", "--lambda", "0")
+    assert res.exit_code == 0, res.output
+    a = one_error_line(invoke("wave", "--angle", "27.5", "--h0", "1mm", "--lambda", "-1"))
+    b = one_error_line(invoke("synthesize", "--scans", tmp_path / "t.csv", "--lambda", "-1"))
+    assert a.split("lambda = ")[-1] == b.split("lambda = ")[-1]

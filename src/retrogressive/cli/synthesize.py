@@ -73,10 +73,14 @@ def synthesize_command(angle: float, h0: float, length: float, layer_end: float,
     bounded("--scan-interval", scan_interval, t_end, "seconds (at most --t-end)")
     if scale is not None:
         bounded("--scale", scale, MAX_PX_PER_MM, "pixels per mm")
-    from ..analysis.velocity_profile import MAX_SPEED_RATIO
+    from ..analysis.velocity_profile import surface_to_mean_ratio
+    from ..errors import DomainError
     from ..ranges import MAX_THICKNESS
 
-    bounded("--lambda", lam, MAX_SPEED_RATIO, "(lambda of the velocity profile (4.1))")
+    try:  # the one rule for lambda, as in wave: [0, 500], 0 the plug flow
+        surface_to_mean_ratio(lam)
+    except DomainError as exc:
+        raise click.BadParameter(str(exc), param_hint="--lambda") from None
     if not (math.isfinite(scan_noise) and 0 <= scan_noise <= MAX_THICKNESS):
         raise click.BadParameter(f"{scan_noise!r} m must lie in [0, {MAX_THICKNESS:g}] m", param_hint="--scan-noise")
     for label, value, high in (("--camera-noise", camera_noise, 255.0), ("--exposure", exposure, 1.0 / fps)):
