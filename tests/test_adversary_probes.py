@@ -147,14 +147,14 @@ def _json(*args):
 
 
 @pytest.mark.parametrize("angle", ["20", "40", "89.999999"])
-def test_wave_at_an_angle_without_waves_is_null_with_a_reason_like_a_layer_outside_the_bounds(angle):
-    """`wave --angle 20` exited 2 with an error while `wave --h0 5mm` (no wave either) answers null + reason and
-    `channel --angle 20` too; 89.999999 deg was printed as "slope angle 90 deg lies outside"."""
-    data = _json("wave", "--angle", angle, "--h0", "1mm")
-    assert data["waves_exist"] is False and data["wave_speed"] is None and data["h0_min"] is None
-    assert f"slope angle {angle} deg lies outside (zeta1, zeta4)" in data["wave_speed_reason"]
-    table = invoke("wave", "--angle", angle, "--h0", "1mm")
-    assert table.exit_code == 0 and "no wave at any thickness at this angle" in table.output
+def test_wave_at_an_angle_without_waves_is_bad_input_named_with_its_range(angle):
+    """An angle outside the law's range of waves is bad input (the developers' guide): one line naming the angle as
+    given (89.999999 deg was printed as "slope angle 90 deg lies outside") and the range, status 2, also with
+    --json; a layer outside the thickness bounds at a good angle is an answer (null with the reason)."""
+    for extra in ((), ("--json",)):
+        one_error_line(invoke("wave", "--angle", angle, "--h0", "1mm", *extra),
+                       f"slope angle {angle} deg lies outside (zeta1, zeta4) = (21.16, 36.7555) deg")
+        one_error_line(invoke("bounds", "--angle", angle, *extra), f"slope angle {angle} deg lies outside")
 
 
 def test_wave_json_bad_angle_is_still_exit_2():
@@ -162,24 +162,15 @@ def test_wave_json_bad_angle_is_still_exit_2():
         one_error_line(invoke("wave", "--angle", angle, "--h0", "1mm", "--json"), "(0, 90) deg")
 
 
-def test_bounds_at_an_angle_without_waves_answers_what_is_defined():
-    data = _json("bounds", "--angle", "20")
-    assert data["waves_exist"] is False and data["h0_min"] is None and data["h0_max"] is None
-    assert data["h_start"] == "inf" and data["h_stop"] is None  # a layer never starts below zeta1; h_stop undefined
-    data = _json("bounds", "--angle", "40")
-    assert data["h_start"] is None and "zeta4" in data["h_start_reason"]
-    assert invoke("bounds", "--angle", "40").exit_code == 0
-
-
-def test_a_law_of_ones_own_without_a_wave_at_this_angle():
-    data = _json("wave", "--angle", "20", "--h0", "1mm", "--material", OWN_LAW)
+def test_a_law_of_ones_own():
+    data = _json("wave", "--angle", "27.5", "--h0", "5mm", "--material", OWN_LAW)
     assert data["waves_exist"] is False and "no retrogressive wave exists" in data["note"]
     assert data["kappa"] is None and "no kappa" in data["kappa_reason"]
-    data = _json("bounds", "--angle", "20", "--material", OWN_LAW)
-    assert data["waves_exist"] is False and data["h0_min"] is None
-    data = _json("wave", "--angle", "27.5", "--h0", "5mm", "--material", OWN_LAW)
     # the bounds found by root finding, not null "the closed-form bounds do not apply"
     assert data["h0_min"] == pytest.approx(0.444009e-3, rel=1e-5) and data["h0_max"] == pytest.approx(1.14511e-3, rel=1e-5)
+    # no wave at any thickness at this angle: bad input, as for the preset
+    one_error_line(invoke("wave", "--angle", "20", "--h0", "1mm", "--material", OWN_LAW), "slope angle 20 deg")
+    one_error_line(invoke("bounds", "--angle", "20", "--material", OWN_LAW), "slope angle 20 deg")
 
 
 def test_simulate_with_a_law_of_ones_own_explains_every_null(tmp_path):
@@ -188,8 +179,7 @@ def test_simulate_with_a_law_of_ones_own_explains_every_null(tmp_path):
     assert data["predicted_outcome"] is None and data["predicted_outcome_reason"] == data["predicted_reason"]
 
 
-@pytest.mark.parametrize("args,word", [(("--angle", "20", "--h", "2mm"), "no steady uniform flow at slope angle 20 deg"),
-                                       (("--angle", "27.5", "--h", "0.1mm"), "below h*")])
+@pytest.mark.parametrize("args,word", [(("--angle", "27.5", "--h", "0.1mm"), "below h*")])
 def test_stability_without_a_steady_flow_is_null_with_a_reason(args, word):
     data = _json("stability", *args)
     assert data["Fr"] is None and data["unstable"] is None and word in data["growth_rate_reason"]
@@ -484,9 +474,9 @@ def test_a_law_that_prints_cannot_break_the_json(tmp_path):
     import sys
 
     law = tmp_path / "chatty.py"
-    law.write_text("import numpy as np\nfrom retrogressive.friction import CallableFriction\nprint('loading my law')\n"
-                   "def mu(h, Fr):\n    print('evaluating')\n    return 0.5 + 0 * h\n"
-                   "LAW = CallableFriction(mu_function=mu, name='chatty')\n")
+    # the preset written as plain functions (a wave exists at 27.5 deg, 1 mm), printing as it loads
+    source = (EXAMPLES / "preset_as_own_law.py").read_text().replace("from __future__ import annotations\n", "")
+    law.write_text("print('loading my law')\n" + source + "\nLAW = FUNCTIONS\n")
     env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1] / "src")}
     for args in (["wave", "--angle", "27.5", "--h0", "1mm"],
                  ["simulate", "--cells", "50", "--t-end", "0.01", "--backend", "numpy", "--out", str(tmp_path / "a.nc")]):

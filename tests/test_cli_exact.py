@@ -30,13 +30,13 @@ OK = {
     "version": ["--version"],
     "wave_below_bounds": ["wave", "--angle", "27.5", "--h0", "0.3mm"],
     "wave_above_bounds": ["wave", "--angle", "27.5", "--h0", "2mm"],
-    # no wave at any thickness at these angles: an answer (null with the reason), as for a layer outside the bounds
-    "angle_above_zeta4": ["wave", "--angle", "40", "--h0", "1mm"],
-    "angle_below_zeta1": ["bounds", "--angle", "20"],
 }
 
 # name -> (arguments, text the one-line message must contain)
 BAD = {
+    # an angle outside the law's range of waves is bad input (the developers' guide), named with the range
+    "angle_above_zeta4": (["wave", "--angle", "40", "--h0", "1mm"], ["40 deg", "21.16", "36.7555"]),
+    "angle_below_zeta1": (["bounds", "--angle", "20"], ["20 deg", "21.16", "36.7555"]),
     "angle_not_a_number": (["wave", "--angle", "steep", "--h0", "1mm"], ["'steep'", "degrees"]),
     "angle_over_90": (["wave", "--angle", "95", "--h0", "1mm"], ["'95'", "(0, 90)"]),
     "h0_negative": (["wave", "--angle", "27.5", "--h0", "-1mm"], ["'-1mm'", "> 0"]),
@@ -158,13 +158,6 @@ def test_help_and_version(results):
     assert "wave" in results["help"].stdout and "bounds" in results["help"].stdout
     version = results["version"]
     assert version.returncode == 0 and version.stdout.startswith("retrogressive, version ")
-
-
-@pytest.mark.parametrize("name,angle", [("angle_above_zeta4", "40 deg"), ("angle_below_zeta1", "20 deg")])
-def test_angles_without_waves_are_answered_not_refused(results, name, angle):
-    proc = results[name]
-    assert proc.returncode == 0 and proc.stderr == "", proc.stderr
-    assert "none: slope angle " + angle in proc.stdout and "(21.16, 36.7555)" in proc.stdout
 
 
 # ---------------------------------------------------------------------------- bad input

@@ -108,12 +108,10 @@ def test_cli_json_keys_and_values():
 
 
 @pytest.mark.parametrize("args, text", [
-    (["--angle", "20", "--h", "2mm"], "21.16"),
-    (["--angle", "34", "--h", "2mm", "--viscous"], "33.56"),
     (["--angle", "27.5", "--h", "0.3mm"], "h* ="),
 ])
 def test_cli_no_steady_flow_is_an_answer(args, text):
-    """No steady uniform flow there: every property null with the reason (issue 20), not an error."""
+    """No steady uniform flow of this thickness: every property null with the reason (issue 20), not an error."""
     res = CliRunner().invoke(main, ["stability", *args, "--json"])
     assert res.exit_code == 0, res.output
     data = json.loads(res.output)
@@ -121,6 +119,8 @@ def test_cli_no_steady_flow_is_an_answer(args, text):
 
 
 @pytest.mark.parametrize("args, text", [
+    (["--angle", "20", "--h", "2mm"], "21.16"),  # an angle outside the law's range (zeta1, zeta2): bad input
+    (["--angle", "34", "--h", "2mm", "--viscous"], "33.56"),
     (["--angle", "27.5", "--h", "0"], "> 0"),
     (["--angle", "27.5", "--h", "-1mm"], "> 0"),
     (["--angle", "27.5", "--h", "2mm", "--wavelength", "5"], "unit"),

@@ -20,7 +20,6 @@ def bounds_command(
     angle: float | None, h0: float | None, law: HystereticFriction, material: str, as_json: bool,
 ) -> None:
     """Existence bounds of retrogressive waves: thicknesses at an --angle, or angles for an --h0."""
-    from ..errors import NoWaveAtAngle
     from ..exact import bounds
 
     if (angle is None) == (h0 is None):
@@ -29,11 +28,8 @@ def bounds_command(
         _own_law_bounds(law, material, angle, h0, as_json)
         return
     if angle is not None:
-        try:
-            lo, hi = bounds.h0_min(law, angle), bounds.h0_max(law, angle)
-        except NoWaveAtAngle as exc:  # an answer (no wave at any thickness), not bad input: exit status 0
-            _no_wave_at_angle(law, material, angle, str(exc), as_json)
-            return
+        # an angle outside (zeta1, zeta4) raises NoWaveAtAngle: bad input, exit status 2 (the value and the range)
+        lo, hi = bounds.h0_min(law, angle), bounds.h0_max(law, angle)
         steady = angle < law.zeta2
         h_stop = float(law.h_stop(angle)) if steady else math.nan
         h_star = float(law.h_star(angle)) if steady else math.nan
@@ -74,17 +70,12 @@ def bounds_command(
 
 def _own_law_bounds(law, material: str, angle: float | None, h0: float | None, as_json: bool) -> None:
     """Thickness bounds of a law of one's own, by root finding on its own mu (5.18)-(5.19)."""
-    from ..errors import NoWaveAtAngle
     from ..exact.general_wave import existence_bounds_any
 
     if angle is None:
         raise click.UsageError(f"angle bounds (--h0) are computed from the closed forms (5.20)-(5.21) of the built-in "
                                f"law; for the law of one's own {material!r} give --angle")
-    try:
-        lo, hi, h_star = existence_bounds_any(law, angle)
-    except NoWaveAtAngle as exc:
-        _no_wave_at_angle(law, material, angle, str(exc), as_json, own=True)
-        return
+    lo, hi, h_star = existence_bounds_any(law, angle)  # no wave at any thickness here: NoWaveAtAngle, exit 2
     data = {"angle_deg": display_degrees(angle), "h0_min": lo, "h0_max": hi, "h_start": hi,
             "h_star": h_star, "waves_exist": lo < hi, **law_summary(law, material)}
     rows = [
@@ -98,39 +89,3 @@ def _own_law_bounds(law, material: str, angle: float | None, h0: float | None, a
     emit(data, as_json, rows, "Retrogressive waves exist for h0_min <= h0 < h0_max (root finding on the law's mu)",
          "bounds")
 
-
-def _no_wave_at_angle(law, material: str, angle: float, reason: str, as_json: bool, *, own: bool = False) -> None:
-    """An angle at which no retrogressive wave exists: the bounds are null with the reason (JSON), "none" in the table,
-    and exit status 0, as ``wave`` answers for a layer outside the bounds; what is still defined is given."""
-    from ..errors import RetrogressiveError
-
-    reason = " ".join(reason.split())
-    data: dict = {"angle_deg": display_degrees(angle)}
-
-    def value(key: str, compute) -> None:
-        try:
-            data[key] = float(compute())
-        except RetrogressiveError as exc:
-            data[key], data[f"{key}_reason"] = None, " ".join(str(exc).split())
-
-    keys = ("h0_min", "h0_max", "h_start", "h_star") if own else \
-        ("h_stop", "h_start", "h_star", "h0_min", "h0_max", "wave_speed_min", "wave_speed_max")
-    for key in keys:
-        if own:
-            data[key], data[f"{key}_reason"] = None, reason
-        elif key == "h_stop":
-            value(key, lambda: law.h_stop(angle))
-        elif key == "h_star":
-            value(key, lambda: law.h_star(angle))
-        elif key == "h_start":
-            value(key, lambda: law.h_start(angle))
-        else:
-            data[key], data[f"{key}_reason"] = None, reason
-    data.update(waves_exist=False, **law_summary(law, material))
-    shown = lambda key: fmt_mm(data[key]) if data[key] is not None else "n/a"  # noqa: E731
-    rows = [("material", law_text(law, material)), ("slope angle", fmt_deg(angle, 3))]
-    if not own:
-        rows += [("h_stop (3.10)", shown("h_stop")), ("h_start (3.11)", shown("h_start")),
-                 ("h_star (3.12)", shown("h_star"))]
-    rows.append(("retrogressive waves", "none: " + reason))
-    emit(data, as_json, rows, "No retrogressive wave exists at this angle", "bounds")

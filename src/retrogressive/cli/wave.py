@@ -18,16 +18,13 @@ from ._common import UnitCommand, ANGLE, LENGTH, display_degrees, emit, fmt_cm_s
 @json_option
 def wave(angle: float, h0: float, lam: float, law: HystereticFriction, material: str, as_json: bool) -> None:
     """The exact retrogressive travelling wave (section 5): critical point, speed and far field."""
-    from ..errors import ExistenceError, NoWaveAtAngle
+    from ..errors import ExistenceError  # an angle outside (zeta1, zeta4) (NoWaveAtAngle) is bad input: exit 2
     from ..exact import solve_wave
 
     try:
         sol = solve_wave(law, angle, h0)
     except ExistenceError as exc:  # a missing answer, not bad input: reported, exit status 0
         _no_wave(law, material, angle, h0, lam, str(exc), as_json, bounds=(exc.h0_min, exc.h0_max))
-        return
-    except NoWaveAtAngle as exc:  # no wave at any thickness at this angle: the same kind of answer
-        _no_wave(law, material, angle, h0, lam, str(exc), as_json, bounds=None)
         return
     u_s = sol.surface_velocity(lam)
     data = sol.to_dict(json_safe=False)

@@ -85,7 +85,8 @@ def uniform_flow(law: HystereticFriction, zeta: float, h: float) -> UniformFlow:
     if not math.isfinite(zeta):
         raise DomainError(f"slope angle {zeta!r} rad must be finite")
     if not (law.zeta1 < zeta < law.zeta2):
-        raise NoSteadyFlow(f"no steady uniform flow at slope angle {math.degrees(zeta):.12g} deg: valid angles are "
+        # an angle outside the law's range of steady flows is bad input (an error); a thickness without one an answer
+        raise DomainError(f"no steady uniform flow at slope angle {math.degrees(zeta):.12g} deg: valid angles are "
                           f"(zeta1, zeta2) = ({math.degrees(law.zeta1):.6g}, {math.degrees(law.zeta2):.6g}) deg")
     G = law.g * math.cos(zeta)
     t = math.tan(zeta)
