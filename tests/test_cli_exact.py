@@ -34,6 +34,7 @@ OK = {
 
 # name -> (arguments, text the one-line message must contain)
 BAD = {
+    # an angle outside the law's range of waves is bad input (the developers' guide), named with the range
     "angle_above_zeta4": (["wave", "--angle", "40", "--h0", "1mm"], ["40 deg", "21.16", "36.7555"]),
     "angle_below_zeta1": (["bounds", "--angle", "20"], ["20 deg", "21.16", "36.7555"]),
     "angle_not_a_number": (["wave", "--angle", "steep", "--h0", "1mm"], ["'steep'", "degrees"]),

@@ -91,6 +91,7 @@ def cases(tmp: Path, synthetic) -> dict[str, list[tuple[str, dict]]]:
         "--points", "5")
     add("channel", "wide (plateau)", "--angle", "28", "--flux", "1cm3/s", "--points", "5")
     add("channel", "no channel", "--angle", "35", "--flux", "1cm3/s")
+    add("channel", "below the smallest flux", "--angle", "24", "--flux", "0.05cm3/s")
     add("simulate2d", "viscous thin-film", "--angle", "28", "--cells-x", "20", "--cells-y", "10", "--t-end", "0.01",
         "--viscous", "--viscous-form", "thin-film", "--out", str(tmp / "v2.nc"))
     add("sweep", "sweep", "--angles", "27:28:2", "--h0", "0.8mm:1mm:2", "--cells", "100", "--t-end", "0.05",
@@ -100,10 +101,13 @@ def cases(tmp: Path, synthetic) -> dict[str, list[tuple[str, dict]]]:
     add("materials", "one", "glass_ballotini_2019")
     add("stability", "inviscid", "--angle", "30", "--h", "2mm")
     add("stability", "viscous", "--angle", "30", "--h", "2mm", "--viscous")
+    add("stability", "no steady flow", "--angle", "27.5", "--h", "0.1mm")
+    add("stability", "stable", "--angle", "28", "--h", "1mm", "--viscous")
     add("lambda", "lambda", "--surface-speed", "8.5", "--mean-speed", "3.2")
     add("spacetime", "movie", str(folder / "movie"), "--fps", "100", "--scale", "3")
     add("profiles", "auto", str(folder / "scans.csv"))
     add("profiles", "exact", str(folder / "scans.csv"), "--angle", "27.5")
+    add("profiles", "no exact wave at this angle", str(folder / "scans.csv"), "--angle", "20")
     out["synthesize"] = [("movie and scans", synth)]
     return out
 

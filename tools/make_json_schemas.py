@@ -119,8 +119,8 @@ KEYS: K = {
     "h0_max": (QUANTITY, "Upper bound of h0 for a retrogressive wave (5.18), = h_start, in m; \"inf\" below zeta3."),
     "h_start": (QUANTITY, "h_start(zeta), the thickest layer that stays static (3.11), in m; \"inf\" below zeta3."),
     "h_stop": (QUANTITY, "h_stop(zeta), the thickness at which a steady flow stops (3.10), in m."),
-    "h_star": (QUANTITY, "h*(zeta), the thinnest dynamic steady flow (Fr = beta*, 3.12), in m."),
-    "h_critical_min": (QUANTITY, "Thinnest critical point h* found by root finding on the law's own mu, in m."),
+    "h_star": (QUANTITY, "h*(zeta), the thinnest dynamic steady flow (Fr = beta*, 3.12), which is the thinnest "
+                         "critical point of a wave; for a law of one's own found by root finding on its mu; in m."),
     "angle_min_deg": (NUMBER, "Smallest slope angle of a retrogressive wave on this layer (5.21) in degrees."),
     "angle_max_deg": (NUMBER, "Largest slope angle of a retrogressive wave on this layer (5.20) in degrees."),
     # --------------------------------------------------------------------- simulations
@@ -286,18 +286,18 @@ KEYS: K = {
     # --------------------------------------------------------------------- materials
     "materials": ({"type": "array", "items": {"$ref": "#/$defs/material"}}, "The materials, one object each."),
     # --------------------------------------------------------------------- stability
-    "u": (NUMBER, "Depth-averaged velocity of the steady uniform flow in m/s."),
-    "Fr": (NUMBER, "Froude number of the steady uniform flow, dimensionless."),
-    "regime": (STRING, "Friction regime of the flow: intermediate or dynamic."),
+    "u": (QUANTITY, "Depth-averaged velocity of the steady uniform flow in m/s; null where no such flow exists."),
+    "Fr": (QUANTITY, "Froude number of the steady uniform flow, dimensionless; null where no such flow exists."),
+    "regime": (TEXT_OR_NULL, "Friction regime of the flow: intermediate or dynamic; null where no such flow exists."),
     "Fr_critical": (QUANTITY, "Froude number above which the uniform flow is unstable, dimensionless."),
-    "unstable": (BOOLEAN, "True if the uniform flow is linearly unstable."),
+    "unstable": ({"type": ["boolean", "null"]}, "True if the uniform flow is linearly unstable; null where no such "
+                                                "flow exists."),
     "growth_rate": (QUANTITY, "Growth rate of the mode in 1/s."),
     "phase_speed": (QUANTITY, "Phase speed of the mode in m/s."),
     "wavelength": (QUANTITY, "Wavelength of the mode asked for in m."),
     "most_unstable_wavelength": (QUANTITY, "Wavelength of the fastest-growing mode in m."),
     "cutoff_wavenumber": (QUANTITY, "Wavenumber above which modes decay in 1/m."),
     "cutoff_frequency": (QUANTITY, "Frequency above which modes decay in Hz."),
-    "nu": (QUANTITY, "Kinematic viscosity coefficient of the viscous term in m^2/s."),
     # --------------------------------------------------------------------- lambda
     "mean_speed": (NUMBER, "Depth-averaged speed ubar in m/s."),
     "ratio": (NUMBER, "surface_speed / mean_speed, dimensionless."),

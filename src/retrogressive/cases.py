@@ -16,7 +16,7 @@ import numpy as np
 
 from . import __version__
 from .analysis.diagnostics import DownstreamState, WaveSpeedFit, downstream_state, measure_wave_speed
-from .analysis.outcome import classify_run
+from .analysis.outcome import classify_run, short_run_note
 from .exact.prediction import ExactPrediction, predict_outcome
 from .analysis.velocity_profile import DEFAULT_LAMBDA
 from .errors import ArgumentTypeError, ConfigError
@@ -118,9 +118,11 @@ class FailureCase:
         if not (0 < self.layer_end <= self.length):
             raise ConfigError(f"layer_end = {self.layer_end!r} m must lie in (0, length = {self.length!r} m]")
         if self.h0 > 0 and self.options.dry_thickness > DRY_FRACTION_OF_H0 * self.h0:
-            raise ConfigError(f"dry_thickness = {self.options.dry_thickness!r} m must be at most "
-                              f"{DRY_FRACTION_OF_H0:g} h0 = {DRY_FRACTION_OF_H0 * self.h0:g} m; a layer thinner than it "
-                              f"counts as dry and never moves")
+            raise ConfigError(f"h0 = {self.h0:g} m is too thin for the dry threshold dry_thickness = "
+                              f"{self.options.dry_thickness!r} m: it must be at most {DRY_FRACTION_OF_H0:g} h0 "
+                              f"(= {DRY_FRACTION_OF_H0 * self.h0:g} m), so h0 >= "
+                              f"{self.options.dry_thickness / DRY_FRACTION_OF_H0:g} m; a layer thinner than dry_thickness counts "
+                              f"as dry and never moves (give a thicker h0 or a smaller [numerics] dry_thickness_m)")
         # Memory: the stepper, the stored snapshots of h and u (twice while the Dataset is built), the time series.
         snapshots = self.t_end / self.output_interval + 2
         samples = self.t_end / self.diagnostic_interval + 2
@@ -410,6 +412,7 @@ def _outcome(case: FailureCase, result: SimulationResult, track: FrontTracker, w
                                    x_wall=case.grid.x_min, h0=case.h0 if case.h0 > 0 else case.source_inflow.h,
                                    g_cos=case.problem.g_cos,
                                    min_climb=_min_climb(case))
+    reason += short_run_note(track.times)
     free_edge = case.layer_end < case.length or case.perturbation.kind.value != "none"
     if case.h0 == 0.0:  # a bare bed: no layer to fail, nothing for sec. 5 to predict
         return outcome, reason, None

@@ -18,6 +18,7 @@ import numpy as np
 from . import __version__
 from .analysis.diagnostics import WaveSpeedFit, measure_wave_speed
 from .analysis.footprint import CentrelineTracker, OpeningAngle, arrest_at_rest, classify_2d, opening_angle
+from .analysis.outcome import short_run_note
 from .errors import ArgumentTypeError, ConfigError
 from .exact.prediction import ExactPrediction, predict_outcome
 from .friction import glass_ballotini_2019
@@ -112,8 +113,11 @@ class PointFailureCase:
             if not (math.isfinite(value) and value > 0):
                 raise ConfigError(f"{name} = {value!r} s must be a finite number > 0")
         if self.h0 > 0 and self.options.dry_thickness > DRY_FRACTION_OF_H0 * self.h0:
-            raise ConfigError(f"dry_thickness = {self.options.dry_thickness!r} m must be at most "
-                              f"{DRY_FRACTION_OF_H0:g} h0 = {DRY_FRACTION_OF_H0 * self.h0:g} m")
+            raise ConfigError(f"h0 = {self.h0:g} m is too thin for the dry threshold dry_thickness = "
+                              f"{self.options.dry_thickness!r} m: it must be at most {DRY_FRACTION_OF_H0:g} h0 "
+                              f"(= {DRY_FRACTION_OF_H0 * self.h0:g} m), so h0 >= "
+                              f"{self.options.dry_thickness / DRY_FRACTION_OF_H0:g} m; a layer thinner than dry_thickness counts "
+                              f"as dry and never moves (give a thicker h0 or a smaller [numerics] dry_thickness_m)")
         sides = {s: Boundary.parse(self.boundaries.get(s, Boundary.CLOSED), where=f"{s} boundary") for s in SIDES}
         unknown = set(self.boundaries) - set(SIDES)
         if unknown:
@@ -126,7 +130,7 @@ class PointFailureCase:
                 raise ArgumentTypeError("PointFailureCase initial_thickness must be an array of thicknesses (m), not "
                                         f"{type(self.initial_thickness).__name__}") from None
             if h.size and not (np.all(np.isfinite(h)) and h.min() >= 0 and h.max() <= MAX_THICKNESS):
-                bad = h[~(np.isfinite(h) & (h >= 0) & (h <= MAX_THICKNESS))][0]
+                bad = float(h[~(np.isfinite(h) & (h >= 0) & (h <= MAX_THICKNESS))][0])
                 raise ConfigError(f"initial thickness field contains {bad!r} m; every thickness must lie in "
                                   f"[0, {MAX_THICKNESS:g}] m")
             if h.shape != (self.cells_y, self.cells_x):
@@ -525,6 +529,7 @@ def _analyse(case: PointFailureCase, result: SimulationResult2D, track: Centreli
                                   cell_area=grid.dx * grid.dy, h_start=h_start,
                                   downslope_edge=case.perturbation_x + p.radius if disc_area and
                                   p.kind is not Perturbation2DKind.LINE else None)
+    reason += short_run_note(track.times)
     deposit = measure_deposit_2d(case, result, deposition) if case.source is not None else None
     predicted = predict_outcome(case.friction, case.zeta, case.h0, free_edge=p.kind is not Perturbation2DKind.NONE)
     return PointCaseResult(case=case, result=result, track=track, wave=wave, angle=angle, outcome=outcome,

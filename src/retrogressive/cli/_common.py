@@ -25,7 +25,7 @@ import click
 from ..errors import ConfigError, RetrogressiveError
 from ..friction import MATERIALS
 from ..contract.clitypes import AngleType, QuantityType, UnitCommand, typed_degrees
-from ..contract.jsonout import complete_reasons, json_value, rename_keys, to_json
+from ..contract.jsonout import complete_reasons, json_stream, json_value, rename_keys, to_json
 
 DEFAULT_MATERIAL = "glass_ballotini_2019"
 EXIT_USAGE = 2
@@ -37,6 +37,8 @@ LENGTH = QuantityType("thickness")
 """A positive thickness: ``1mm``, ``1 mm``, ``0.1cm``, ``0.001m``, ``950um``; a bare number means mm.  Returns metres."""
 DOMAIN_LENGTH = QuantityType("length")
 """A positive domain length (chute length, layer end, width, position, radius) WITH its unit.  Returns metres."""
+SIGNED_LENGTH = QuantityType("length", positive=False)
+"""A position that may be negative or zero (a cross-slope y), WITH its unit: ``-2mm``, ``'-2 mm'``, ``0mm``.  Returns metres."""
 SPEED = QuantityType("speed")
 """A speed with a unit (m/s, cm/s, mm/s); a bare number means cm/s.  Returns m/s, sign kept."""
 TIME = QuantityType("time")
@@ -152,8 +154,12 @@ def is_own_law(law: Any) -> bool:
 
 
 def law_summary(law: Any, material: str) -> dict[str, Any]:
-    return {"material": material, "kappa": getattr(law, "kappa", None), "beta_star": getattr(law, "beta_star", None),
-            "friction_class": type(law).__name__}
+    out = {"material": material, "kappa": getattr(law, "kappa", None), "beta_star": getattr(law, "beta_star", None),
+           "friction_class": type(law).__name__}
+    for key in ("kappa", "beta_star"):  # a law of one's own without them: null, with the reason
+        if out[key] is None:
+            out[f"{key}_reason"] = f"the friction law {type(law).__name__} has no {key} (not the power-kappa law (3.7))"
+    return out
 
 
 def json_safe(value: Any) -> Any:
@@ -166,12 +172,13 @@ JSON_RENAMES: dict[str, dict[str, str]] = {
     "spacetime": {"front_speed": "wave_speed", "front_speed_stderr": "wave_speed_stderr"},
     "synthesize": {"front_speed": "wave_speed", "front_speed_window": "wave_speed_window"},
     "profiles": {"scans": "scan_count"},
+    "stability": {"nu": "viscous_nu"},  # the coefficient of the viscous term, as channel and the netCDF attributes name it
 }
 """Library keys renamed at the CLI so that one quantity has one key in every --json (docs/reference/json.md)."""
 JSON_REASONS: dict[str, dict[str, str]] = {
     "wave": {"h0_min": "the closed-form bounds (5.18)-(5.19) do not apply to a law of one's own",
              "h0_max": "the closed-form bounds (5.18)-(5.19) do not apply to a law of one's own", "h_inf": "note", "u_inf": "note", "Fr_inf": "note", "surface_speed": "note"},
-    "simulate": {"u_inf": "h_inf", "surface_speed": "h_inf", "uniform_region": "h_inf",
+    "simulate": {"predicted_outcome": "predicted", "u_inf": "h_inf", "surface_speed": "h_inf", "uniform_region": "h_inf",
                  "exact_wave_speed": "predicted", "exact_h_inf": "predicted", "exact_u_inf": "predicted",
                  "h0_min": "predicted", "h_start": "predicted"},
     "simulate2d": {"exact_wave_speed_1d": "predicted_reason_1d", "h0_min": "predicted_reason_1d",
@@ -189,8 +196,8 @@ JSON_REASONS: dict[str, dict[str, str]] = {
     "synthesize": {"wave_speed": "the simulation's front never climbed (no front track to fit)",
                    "wave_speed_window": "wave_speed", "run_wave_speed": "simulation_reason",
                    "surface_speed": "simulation_reason", "h_inf": "simulation_reason", "u_inf": "simulation_reason"},
-    "stability": {"growth_rate": "note", "most_unstable_wavelength": "note", "cutoff_wavenumber": "note",
-                  "cutoff_frequency": "note", "nu": "inviscid: no viscous term (give --viscous)",
+    "stability": {"growth_rate": "note", "phase_speed": "note", "most_unstable_wavelength": "note", "cutoff_wavenumber": "note",
+                  "cutoff_frequency": "note", "viscous_nu": "inviscid: no viscous term (give --viscous)",
                   "wavelength": "not given (--wavelength): growth_rate is that of the most unstable wavelength"},
     "sweep": {"match_fraction_away_from_boundaries": "every point lies next to a boundary of the exact phase diagram",
               "worst_speed_error": NO_WAVE_IN_BOTH, "worst_speed_error_away_from_boundaries": NO_WAVE_IN_BOTH,
@@ -220,7 +227,7 @@ def emit(data: dict[str, Any], as_json: bool, rows: Iterable[tuple[str, str]], t
          command: str | None = None) -> None:
     """Print ``data`` as the JSON of ``command`` (:func:`json_record`), or ``rows`` of (label, value) as a table."""
     if as_json:
-        click.echo(json_record(command or "", data))
+        click.echo(json_record(command or "", data), file=json_stream())
         return
     rows = list(rows)
     width = max(len(label) for label, _ in rows)

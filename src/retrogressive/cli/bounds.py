@@ -28,6 +28,7 @@ def bounds_command(
         _own_law_bounds(law, material, angle, h0, as_json)
         return
     if angle is not None:
+        # an angle outside (zeta1, zeta4) raises NoWaveAtAngle: bad input, exit status 2 (the value and the range)
         lo, hi = bounds.h0_min(law, angle), bounds.h0_max(law, angle)
         steady = angle < law.zeta2
         h_stop = float(law.h_stop(angle)) if steady else math.nan
@@ -74,9 +75,9 @@ def _own_law_bounds(law, material: str, angle: float | None, h0: float | None, a
     if angle is None:
         raise click.UsageError(f"angle bounds (--h0) are computed from the closed forms (5.20)-(5.21) of the built-in "
                                f"law; for the law of one's own {material!r} give --angle")
-    lo, hi, h_star = existence_bounds_any(law, angle)
+    lo, hi, h_star = existence_bounds_any(law, angle)  # no wave at any thickness here: NoWaveAtAngle, exit 2
     data = {"angle_deg": display_degrees(angle), "h0_min": lo, "h0_max": hi, "h_start": hi,
-            "h_critical_min": h_star, "waves_exist": lo < hi, **law_summary(law, material)}
+            "h_star": h_star, "waves_exist": lo < hi, **law_summary(law, material)}
     rows = [
         ("material", law_text(law, material)),
         ("slope angle", fmt_deg(angle, 3)),
@@ -87,3 +88,4 @@ def _own_law_bounds(law, material: str, angle: float | None, h0: float | None, a
     ]
     emit(data, as_json, rows, "Retrogressive waves exist for h0_min <= h0 < h0_max (root finding on the law's mu)",
          "bounds")
+

@@ -9,6 +9,7 @@ import click
 
 from ..errors import ConfigError, SimulationBlowUp
 from ..contract.clitypes import QuantityType
+from ..contract.jsonout import json_stream
 from ._common import ANGLE, DOMAIN_LENGTH, LENGTH, TIME, UnitCommand, display_degrees, is_own_law, json_record, \
     material_option, note_compiling, user_law_errors, bed_fields, check_source_values, release_case_fields
 
@@ -189,7 +190,7 @@ def simulate_command(config, angle, h0, length, layer_end, cells, t_end, perturb
 
             summary["viscous_note"] = VERIFICATION
         if as_json:
-            click.echo(json_record("simulate", summary, indent=None))
+            click.echo(json_record("simulate", summary, indent=None), file=json_stream())
         else:
             _print_summary(summary)
 
@@ -224,9 +225,9 @@ def _solver_options(options, *, preset, **overrides):
         options = SolverOptions.preset(preset, dry_thickness=options.dry_thickness,
                                        release_scale=options.release_scale, backend=options.backend)
     given = {k: v for k, v in overrides.items() if v is not None}
-    for name, flag in (("cfl", "--cfl"), ("limiter_theta", "--limiter-theta")):
+    for name, flag, valid in (("cfl", "--cfl", "(0, 0.5]"), ("limiter_theta", "--limiter-theta", "[1, 2]")):
         if name in given and not (given[name] == given[name]):
-            raise ConfigError(f"{flag} {given[name]!r} must be a number")
+            raise ConfigError(f"{flag} {given[name]!r} must be a number in {valid}")
     return replace(options, **given)
 
 

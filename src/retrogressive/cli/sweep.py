@@ -8,6 +8,7 @@ from pathlib import Path
 import click
 
 from ..errors import ConfigError
+from ..contract.clitypes import QuantityText
 from ._common import TIME, UnitCommand, emit, fmt_cm_s, fmt_mm, material_option
 
 DEFAULT_ANGLES = "24:30:13"
@@ -19,7 +20,7 @@ DEFAULT_H0 = "0.4mm:1.6mm:13"
 @click.option("--angles", default=None, metavar="START:STOP:N",
               help=f"Slope angles in degrees, N points from START to STOP (both included), or one angle "
                    f"[default: {DEFAULT_ANGLES}].")
-@click.option("--h0", "h0", default=None, metavar="START:STOP:N",
+@click.option("--h0", "h0", type=QuantityText("thickness", "START:STOP:N"), default=None,
               help=f"Static layer thicknesses, N points from START to STOP, e.g. 0.4mm:1.6mm:13 (a bare number means "
                    f"mm, as for every thickness) [default: {DEFAULT_H0}].")
 @click.option("--cells", type=int, default=None, help="Grid cells of every run [default: the config's, or 2000: "
@@ -39,7 +40,7 @@ DEFAULT_H0 = "0.4mm:1.6mm:13"
                    ".points, e.g. sweep.points].")
 @click.option("--figures", "figures_dir", type=click.Path(file_okay=False, path_type=Path), default=None,
               help="Also draw the two sweep figures (figs 11 and 13a by simulation) into this folder.")
-@click.option("--force", is_flag=True, help="Replace --out even if another program wrote it.")
+@click.option("--force", is_flag=True, help="Replace --out (and the --figures files) even if another program wrote them.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON summary (SI units) and no progress bar.")
 def sweep_command(config, angles, h0, cells, t_end, material, workers, scheduler, out, store, figures_dir, force,
                   as_json):
@@ -98,9 +99,15 @@ def sweep_command(config, angles, h0, cells, t_end, material, workers, scheduler
     store_path = store if store is not None else default_store_path(out)
     check_output_dir(store_path, what="--store", create=False)  # its folder must exist; the store is made later
     if figures_dir is not None:
-        check_output_dir(figures_dir, what="--figures")
+        from ..figures.beyond import SWEEP_FIGURES
 
-    with OutputLock(out):  # one sweep at a time per output (and so per store)
+        check_output_dir(figures_dir, what="--figures")
+        for stem in SWEEP_FIGURES:  # figures of another program under our names are not replaced (without --force)
+            for suffix in (".png", ".pdf"):
+                check_output_file(Path(figures_dir) / (stem + suffix), force=force, what="--figures")
+
+    # one sweep at a time per output and per store (two outputs sharing one --store computed every point twice)
+    with OutputLock(out), OutputLock(store_path, what="--store"):
         try:
             run = run_sweep(spec, store_path, workers=workers, scheduler=scheduler,
                             progress=None if not as_json else False)

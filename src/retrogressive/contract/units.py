@@ -117,6 +117,8 @@ def parse_quantity(text: str | float | int, kind: str, *, name: str = "value", p
     if isinstance(text, (int, float)):
         value, unit, digits = float(text), None, repr(float(text))
     else:
+        if re.match(r"^\s*[-+]?\d+,\d", text):  # "1,5mm", "1,5 m": a decimal comma, not a unit
+            raise DomainError(f"{name} {text!r} has a decimal comma; write a point: {text.strip().replace(',', '.', 1)!r}")
         match = _QUANTITY_RE.match(text)
         if not match:
             raise DomainError(f"{name} {text!r} is not a {kind.replace('_', ' ')}; write a number with a unit, "
@@ -141,11 +143,17 @@ def parse_quantity(text: str | float | int, kind: str, *, name: str = "value", p
         sign = (" >= 0" if allow_zero else " > 0") if must_be_positive else ""
         raise DomainError(f"{name} {text!r} must be a finite {kind.replace('_', ' ')}{sign} (units {valid}; {rule})")
     if must_be_positive:
+        note = f" ({rule})" if unit == bare and not _has_unit(text) else ""  # the rule only where it was applied
         if allow_zero and si < 0:
-            raise DomainError(f"{name} {text!r} must be >= 0 ({rule})")
+            raise DomainError(f"{name} {text!r} must be >= 0{note}")
         if not allow_zero and not si > 0:
-            raise DomainError(f"{name} {text!r} must be > 0 ({rule})")
+            raise DomainError(f"{name} {text!r} must be > 0{note}")
     return si
+
+
+def _has_unit(text: object) -> bool:
+    match = _QUANTITY_RE.match(text) if isinstance(text, str) else None
+    return bool(match and match.group(2))
 
 
 def _scaled(value: float, digits: str, factor: float) -> float:
@@ -252,6 +260,9 @@ def slope_angle_from_degrees(degrees: object, *, name: str = "slope angle") -> f
     try:
         value = float(degrees)  # type: ignore[arg-type]
     except (TypeError, ValueError):
+        if isinstance(degrees, str) and re.match(r"^\s*[-+]?\d+,\d+\s*$", degrees):
+            raise DomainError(f"{name} = {degrees!r} has a decimal comma; write a point: "
+                              f"{degrees.strip().replace(',', '.')!r}") from None
         raise DomainError(f"{name} = {degrees!r} is not an angle in degrees (e.g. 27.5)") from None
     lo, hi = SLOPE_ANGLE_RANGE_DEG
     if not (math.isfinite(value) and lo < value < hi):
