@@ -534,3 +534,33 @@ def test_lambda_has_one_range_in_every_command(tmp_path):
     a = one_error_line(invoke("wave", "--angle", "27.5", "--h0", "1mm", "--lambda", "-1"))
     b = one_error_line(invoke("synthesize", "--scans", tmp_path / "t.csv", "--lambda", "-1"))
     assert a.split("lambda = ")[-1] == b.split("lambda = ")[-1]
+
+
+def test_reproduce_accepts_the_unmarked_movies_its_own_report_lists(tmp_path):
+    """Movies of earlier versions carry no mark: the report.json that retrogressive wrote beside them vouches for
+    the files it lists, so a second reproduce into an old output folder is not refused."""
+    from retrogressive.cli.reproduce import REDRAWN_FOLDERS, REPORT_FILES, listed_by_own_report
+    from retrogressive.contract.guard import check_folder_contents
+    from retrogressive.errors import OutputError
+
+    (tmp_path / "movies").mkdir()
+    (tmp_path / "movies" / "movie05.gif").write_bytes(b"GIF89a an old movie")
+    (tmp_path / "report.json").write_text(json.dumps({"title": "written by retrogressive",
+                                                      "movies": {"movie05": ["movies/movie05.gif"]}}))
+    accept = listed_by_own_report(tmp_path)
+    assert accept == {"movies/movie05.gif"}
+    check_folder_contents(tmp_path, files=REPORT_FILES, folders=REDRAWN_FOLDERS, accept=accept)
+    (tmp_path / "movies" / "mine.gif").write_bytes(b"GIF89a the user's")
+    with pytest.raises(OutputError, match="mine.gif"):
+        check_folder_contents(tmp_path, files=REPORT_FILES, folders=REDRAWN_FOLDERS, accept=accept)
+
+
+def test_reproduce_movies_carry_the_mark(tmp_path):
+    import numpy as np
+
+    from retrogressive.contract.guard import is_own_file
+    from retrogressive.figures.movies import write_movie
+
+    frames = [(np.random.default_rng(k).random((16, 24, 3)) * 255).astype(np.uint8) for k in range(3)]
+    paths = write_movie(frames, tmp_path / "m", fps=5)
+    assert paths and all(is_own_file(p) for p in paths)

@@ -20,6 +20,36 @@ REDRAWN_FOLDERS = ("figures", "movies")
 cache, checked by its SHA-256 and recomputed)."""
 
 
+def listed_by_own_report(out_dir) -> frozenset[str]:
+    """The files (relative to ``out_dir``) that its report.json lists, if retrogressive wrote that report: the
+    figures and movies of an earlier call, accepted as ours (the movies of earlier versions carried no mark)."""
+    from pathlib import Path
+
+    from ..contract.guard import is_own_file
+
+    report = Path(out_dir) / "report.json"
+    if not is_own_file(report):
+        return frozenset()
+    try:
+        data = json.loads(report.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return frozenset()
+    found: set[str] = set()
+
+    def walk(node) -> None:
+        if isinstance(node, dict):
+            for value in node.values():
+                walk(value)
+        elif isinstance(node, list):
+            for value in node:
+                walk(value)
+        elif isinstance(node, str) and node.split("/", 1)[0] in REDRAWN_FOLDERS:
+            found.add(node)
+
+    walk({key: data.get(key) for key in ("figures", "movies", "beyond")})
+    return frozenset(found)
+
+
 @click.command("reproduce", cls=UnitCommand)
 @click.option("--out", "out_dir", type=click.Path(file_okay=False),
               default="retrogressive-output", show_default=True,
@@ -60,7 +90,7 @@ def reproduce_command(out_dir: Path, quick: bool, paper_only: bool, force: bool,
         _reproduce_material(out_dir, material, data_file, quick, force, as_json, progress)
         return
     out_dir = check_output_dir(out_dir)
-    check_folder_contents(out_dir, files=REPORT_FILES, folders=REDRAWN_FOLDERS)
+    check_folder_contents(out_dir, files=REPORT_FILES, folders=REDRAWN_FOLDERS, accept=listed_by_own_report(out_dir))
     with OutputLock(out_dir, inside=True), interrupt_once():
         page = reproduce(out_dir, quick=quick, force=force, progress=progress, paper_only=paper_only)
     report = json.loads((page.parent / "report.json").read_text(encoding="utf-8"))
@@ -96,7 +126,7 @@ def _reproduce_material(out_dir, material, data_file, quick, force, as_json, pro
                           f"give a preset or a FILE.toml (a Python law of one's own works with wave, bounds and simulate)")
     data = load_material_data(data_file) if data_file is not None else None
     out_dir = check_output_dir(out_dir)
-    check_folder_contents(out_dir, files=REPORT_FILES, folders=REDRAWN_FOLDERS)
+    check_folder_contents(out_dir, files=REPORT_FILES, folders=REDRAWN_FOLDERS, accept=listed_by_own_report(out_dir))
     with OutputLock(out_dir, inside=True), interrupt_once():
         page = reproduce_material(out_dir, law, data=data, data_file=data_file, quick=quick, force=force,
                                   progress=progress)

@@ -181,13 +181,14 @@ def check_output_dir(path: str | os.PathLike, *, what: str = "--out", force: boo
 
 
 def check_folder_contents(folder: str | os.PathLike, *, files: tuple[str, ...] = (), folders: tuple[str, ...] = (),
-                          what: str = "--out") -> None:
+                          what: str = "--out", accept: frozenset[str] = frozenset()) -> None:
     """Refuse, before any work, an output folder that holds a file of another program where a command writes.
 
     ``files`` are names inside ``folder`` that the command (re)writes; ``folders`` are subfolders whose every
     file it may redraw (``reproduce``'s figures/ and movies/).  Each that exists must be a regular file that
-    this package wrote (:func:`is_own_file`); anything else is an :class:`OutputError` naming it, and nothing
-    is written.  The caches a command recomputes itself (``reproduce``'s data/) are not checked here.
+    this package wrote (:func:`is_own_file`), or one of ``accept`` (paths relative to ``folder`` that a record
+    of ours lists, e.g. the movies of an earlier version, which carried no mark); anything else is an
+    :class:`OutputError` naming it, and nothing is written.  The caches a command recomputes itself (``reproduce``'s data/) are not checked here.
     """
     folder = Path(folder)
     candidates = [folder / name for name in files]
@@ -204,7 +205,7 @@ def check_folder_contents(folder: str | os.PathLike, *, files: tuple[str, ...] =
         if path.is_symlink() or not path.is_file():
             kind = "a symbolic link" if path.is_symlink() else "not a regular file"
             raise OutputError(f"{what} {str(folder)!r}: {str(path)!r} is {kind}; remove it or choose another {what}")
-        if not is_own_file(path):
+        if not is_own_file(path) and path.relative_to(folder).as_posix() not in accept:
             raise OutputError(f"{what} {str(folder)!r}: {str(path)!r} was not written by retrogressive and would be "
                               f"replaced; move it away or choose another {what}")
 

@@ -65,8 +65,13 @@ def write_movie(frames: list[np.ndarray], stem: Path, *, fps: int) -> list[Path]
 
     stem.parent.mkdir(parents=True, exist_ok=True)
     gif = stem.with_suffix(".gif")
+    from .. import __version__
+
+    mark = f"written by retrogressive {__version__}"  # the output guard's mark (contract.guard.MARKER): a second
+    # reproduce into the same folder replaces its own movies and refuses another program's
     with atomic_path(gif) as tmp:
-        iio.imwrite(tmp, np.stack(frames), extension=".gif", plugin="pillow", duration=int(1000 / fps), loop=0)
+        iio.imwrite(tmp, np.stack(frames), extension=".gif", plugin="pillow", duration=int(1000 / fps), loop=0,
+                    comment=mark.encode())
     paths = [gif]
     if has_mp4():
         import imageio_ffmpeg
@@ -76,7 +81,8 @@ def write_movie(frames: list[np.ndarray], stem: Path, *, fps: int) -> list[Path]
         with atomic_path(mp4) as tmp:
             writer = imageio_ffmpeg.write_frames(str(tmp), (even[0].shape[1], even[0].shape[0]), fps=fps,
                                                  codec="libx264", pix_fmt_out="yuv420p", macro_block_size=1,
-                                                 output_params=["-f", "mp4"], ffmpeg_log_level="error")
+                                                 output_params=["-f", "mp4", "-metadata", f"comment={mark}"],
+                                                 ffmpeg_log_level="error")
             writer.send(None)
             for frame in even:
                 writer.send(np.ascontiguousarray(frame))
