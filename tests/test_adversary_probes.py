@@ -506,15 +506,15 @@ def test_the_bare_number_rule_is_quoted_only_where_it_applied():
         parse_quantity("0", "thickness", name="--h0")
 
 
-@pytest.mark.parametrize("extra,word", [(("--angle", "20"), "lies outside (zeta1, zeta4)"),
-                                        (("--angle", "27.5", "--h0", "5mm"), "h0 must lie in")])
-def test_profiles_keeps_the_measurement_where_no_exact_wave_exists(tmp_path, extra, word):
-    """profiles --angle 20 (to compare with the exact wave) exited 2 and lost the measured profile."""
+def test_profiles_keeps_the_measurement_where_no_exact_wave_exists(tmp_path):
+    """profiles --angle 27.5 --h0 5mm (to compare with the exact wave of a layer that has none) exited 2 and lost the
+    measured profile; an angle outside (zeta1, zeta4) stays bad input, as in wave."""
     scans = tmp_path / "scans.csv"
     res = invoke("synthesize", "--cells", "200", "--t-end", "0.1", "--scans", scans)
     assert res.exit_code == 0, res.output
-    data = _json("profiles", scans, "--far-field", "1mm:5mm", *extra)
-    assert data["h0"] > 0 and data["exact_wave_speed"] is None and word in data["exact_wave_speed_reason"]
+    data = _json("profiles", scans, "--far-field", "1mm:5mm", "--angle", "27.5", "--h0", "5mm")
+    assert data["h0"] > 0 and data["exact_wave_speed"] is None and "h0 must lie in" in data["exact_wave_speed_reason"]
+    one_error_line(invoke("profiles", scans, "--far-field", "1mm:5mm", "--angle", "20"), "20 deg", "(zeta1, zeta4)")
 
 
 def test_lambda_has_one_range_in_every_command(tmp_path):

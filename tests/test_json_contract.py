@@ -107,7 +107,7 @@ def cases(tmp: Path, synthetic) -> dict[str, list[tuple[str, dict]]]:
     add("spacetime", "movie", str(folder / "movie"), "--fps", "100", "--scale", "3")
     add("profiles", "auto", str(folder / "scans.csv"))
     add("profiles", "exact", str(folder / "scans.csv"), "--angle", "27.5")
-    add("profiles", "no exact wave at this angle", str(folder / "scans.csv"), "--angle", "20")
+    add("profiles", "no exact wave on this layer", str(folder / "scans.csv"), "--angle", "27.5", "--h0", "5mm")
     out["synthesize"] = [("movie and scans", synth)]
     return out
 

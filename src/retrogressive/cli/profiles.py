@@ -70,13 +70,13 @@ def profiles_command(scans: Path, speed: float | None, auto: bool, bin_width: fl
     ]
     no_exact = None
     if angle is not None:
-        from ..errors import ExistenceError, NoWaveAtAngle
+        from ..errors import ExistenceError  # an angle outside (zeta1, zeta4) stays bad input (exit 2), as in wave
         from ..exact import wave_profile
 
         h0_exact = prof.h0 if h0 is None else h0
         try:
             exact = wave_profile(law, angle, h0_exact, far_field_rtol=1e-4)
-        except (ExistenceError, NoWaveAtAngle) as exc:  # no exact wave to compare with: the measured profile stands
+        except ExistenceError as exc:  # no exact wave on that layer to compare with: the measured profile stands
             no_exact = " ".join(str(exc).split())
             data.update({"angle_deg": display_degrees(angle), "exact_h0": h0_exact, **law_summary(law, material)})
             for key in ("exact_wave_speed", "exact_h_inf", "exact_thickness_drop", "exact_transition_length",
