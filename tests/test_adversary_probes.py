@@ -506,15 +506,15 @@ def test_the_bare_number_rule_is_quoted_only_where_it_applied():
         parse_quantity("0", "thickness", name="--h0")
 
 
-@pytest.mark.parametrize("extra,word", [(("--angle", "20"), "lies outside (zeta1, zeta4)"),
-                                        (("--angle", "27.5", "--h0", "5mm"), "h0 must lie in")])
-def test_profiles_keeps_the_measurement_where_no_exact_wave_exists(tmp_path, extra, word):
-    """profiles --angle 20 (to compare with the exact wave) exited 2 and lost the measured profile."""
+def test_profiles_keeps_the_measurement_where_no_exact_wave_exists(tmp_path):
+    """profiles --angle 27.5 --h0 5mm (to compare with the exact wave of a layer that has none) exited 2 and lost the
+    measured profile; an angle outside (zeta1, zeta4) stays bad input, as in wave."""
     scans = tmp_path / "scans.csv"
     res = invoke("synthesize", "--cells", "200", "--t-end", "0.1", "--scans", scans)
     assert res.exit_code == 0, res.output
-    data = _json("profiles", scans, "--far-field", "1mm:5mm", *extra)
-    assert data["h0"] > 0 and data["exact_wave_speed"] is None and word in data["exact_wave_speed_reason"]
+    data = _json("profiles", scans, "--far-field", "1mm:5mm", "--angle", "27.5", "--h0", "5mm")
+    assert data["h0"] > 0 and data["exact_wave_speed"] is None and "h0 must lie in" in data["exact_wave_speed_reason"]
+    one_error_line(invoke("profiles", scans, "--far-field", "1mm:5mm", "--angle", "20"), "20 deg", "(zeta1, zeta4)")
 
 
 def test_lambda_has_one_range_in_every_command(tmp_path):
@@ -524,3 +524,33 @@ def test_lambda_has_one_range_in_every_command(tmp_path):
     a = one_error_line(invoke("wave", "--angle", "27.5", "--h0", "1mm", "--lambda", "-1"))
     b = one_error_line(invoke("synthesize", "--scans", tmp_path / "t.csv", "--lambda", "-1"))
     assert a.split("lambda = ")[-1] == b.split("lambda = ")[-1]
+
+
+def test_reproduce_accepts_the_unmarked_movies_its_own_report_lists(tmp_path):
+    """Movies of earlier versions carry no mark: the report.json that retrogressive wrote beside them vouches for
+    the files it lists, so a second reproduce into an old output folder is not refused."""
+    from retrogressive.cli.reproduce import REDRAWN_FOLDERS, REPORT_FILES, listed_by_own_report
+    from retrogressive.contract.guard import check_folder_contents
+    from retrogressive.errors import OutputError
+
+    (tmp_path / "movies").mkdir()
+    (tmp_path / "movies" / "movie05.gif").write_bytes(b"GIF89a an old movie")
+    (tmp_path / "report.json").write_text(json.dumps({"title": "written by retrogressive",
+                                                      "movies": {"movie05": ["movies/movie05.gif"]}}))
+    accept = listed_by_own_report(tmp_path)
+    assert accept == {"movies/movie05.gif"}
+    check_folder_contents(tmp_path, files=REPORT_FILES, folders=REDRAWN_FOLDERS, accept=accept)
+    (tmp_path / "movies" / "mine.gif").write_bytes(b"GIF89a the user's")
+    with pytest.raises(OutputError, match="mine.gif"):
+        check_folder_contents(tmp_path, files=REPORT_FILES, folders=REDRAWN_FOLDERS, accept=accept)
+
+
+def test_reproduce_movies_carry_the_mark(tmp_path):
+    import numpy as np
+
+    from retrogressive.contract.guard import is_own_file
+    from retrogressive.figures.movies import write_movie
+
+    frames = [(np.random.default_rng(k).random((16, 24, 3)) * 255).astype(np.uint8) for k in range(3)]
+    paths = write_movie(frames, tmp_path / "m", fps=5)
+    assert paths and all(is_own_file(p) for p in paths)
