@@ -117,7 +117,7 @@ def test_skipping_quiet_cells_changes_no_bit_on_random_layers(zeta, h0, x0, y0, 
         h, u, v = initial_layer_2d(grid, h0=h0,
                                    perturbation=Perturbation2D(kind=kind, x=x0, y=y0, radius=radius))
     except ConfigError as exc:  # a tap smaller than a cell between centres: refused since issue 23
-        assume("covers no grains" not in str(exc))
+        assume("covers no grains" not in str(exc) and "covers no cell" not in str(exc))
         raise
     h = h * (1 + 0.01 * np.random.default_rng(seed).random(h.shape))
     full, _ = _run("numba", problem, h, u, v, 150, skip=False)
