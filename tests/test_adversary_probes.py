@@ -11,28 +11,12 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
+from _cli import invoke, one_error_line  # noqa: E402
 from retrogressive.cli.app import main as cli
 
 FAST_2D = ("--cells-x", "16", "--cells-y", "8", "--t-end", "0.005")
 
 
-def invoke(*args, cwd=None):
-    old = os.getcwd()
-    if cwd is not None:
-        os.chdir(cwd)
-    try:
-        return CliRunner().invoke(cli, [str(a) for a in args], catch_exceptions=False)
-    finally:
-        os.chdir(old)
-
-
-def one_error_line(result, *words):
-    assert result.exit_code == 2, result.output
-    lines = [line for line in result.output.splitlines() if line.strip()]
-    assert len(lines) == 1 and lines[0].startswith("error: "), result.output
-    for word in words:
-        assert word in lines[0], lines[0]
-    return lines[0]
 
 
 # =========================================================================== channel: a small flux

@@ -17,9 +17,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 import click
-from click.testing import CliRunner
 
-from retrogressive.cli.app import main as cli
+import _cli  # noqa: E402
+from _cli import invoke  # noqa: E402
 from retrogressive.contract import guard, reader
 from retrogressive.errors import ArgumentTypeError, ConfigError, DomainError, OutputError
 
@@ -29,25 +29,9 @@ FAST_1D = ("--cells", "100", "--t-end", "0.01")
 FAST_2D = ("--cells-x", "16", "--cells-y", "8", "--t-end", "0.005")
 
 
-def invoke(*args, cwd=None):
-    old = os.getcwd()
-    if cwd is not None:
-        os.chdir(cwd)
-    try:
-        return CliRunner().invoke(cli, [str(a) for a in args], catch_exceptions=False)
-    finally:
-        os.chdir(old)
-
-
 def one_error_line(result, *words, also_allowed: tuple[str, ...] = ()):
-    assert result.exit_code == 2, result.output
-    lines = [line for line in result.output.splitlines() if line.strip() and not line.startswith("note:")
-             and not line.startswith("the last good state")  # what was saved, said before the error
-             and not line.startswith(also_allowed or ("\0",))]
-    assert len(lines) == 1 and lines[0].startswith("error: "), result.output
-    for word in words:
-        assert word in lines[0], lines[0]
-    return lines[0]
+    """One error line, beside which a note and the "last good state" line may stand."""
+    return _cli.one_error_line(result, *words, also_allowed=("note:", "the last good state", *also_allowed))
 
 
 @pytest.fixture

@@ -22,7 +22,7 @@ import pytest
 import xarray as xr
 from click.testing import CliRunner
 
-from retrogressive.cli.app import main as cli
+from _cli import invoke, one_error_line  # noqa: E402
 from retrogressive.errors import ArgumentTypeError, ConfigError, DomainError, OutputError, ResourceError
 from retrogressive.friction import CoulombFriction, NoFriction, glass_ballotini_2019
 from retrogressive.io import (
@@ -34,27 +34,6 @@ SRC = Path(__file__).resolve().parents[1] / "src"
 ENV = {**os.environ, "MPLBACKEND": "Agg", "PYTHONPATH": str(SRC)}
 
 
-def invoke(*args, cwd=None):
-    """The CLI in-process (fast): exit code and the combined output."""
-    runner = CliRunner()
-    if cwd is None:
-        return runner.invoke(cli, list(args), catch_exceptions=False)
-    old = os.getcwd()
-    os.chdir(cwd)
-    try:
-        return runner.invoke(cli, list(args), catch_exceptions=False)
-    finally:
-        os.chdir(old)
-
-
-def one_error_line(result, *words):
-    assert result.exit_code == 2, result.output
-    lines = [line for line in result.output.splitlines() if line.strip()]
-    assert len(lines) == 1 and lines[0].startswith("error: "), result.output
-    assert "Traceback" not in result.output
-    for word in words:
-        assert word in lines[0], lines[0]
-    return lines[0]
 
 
 def spawn(*args, cwd=None, env=None):
