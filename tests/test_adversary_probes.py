@@ -157,10 +157,14 @@ def test_a_law_of_ones_own():
     one_error_line(invoke("bounds", "--angle", "20", "--material", OWN_LAW), "slope angle 20 deg")
 
 
-def test_simulate_with_a_law_of_ones_own_explains_every_null(tmp_path):
+def test_simulate_with_a_law_of_ones_own_predicts_by_root_finding(tmp_path):
+    """simulate's exact prediction for a law of one's own comes from its own mu, as wave's does (it was null with
+    "no exact travelling wave for the ... law" while `wave` solved the same law)."""
     data = _json("simulate", "--cells", "50", "--t-end", "0.01", "--backend", "numpy", "--material", OWN_LAW,
                  "--out", tmp_path / "a.nc")
-    assert data["predicted_outcome"] is None and data["predicted_outcome_reason"] == data["predicted_reason"]
+    wave = _json("wave", "--angle", "27.5", "--h0", "1mm", "--material", OWN_LAW)
+    assert data["predicted_outcome"] == "retrogressive" and "root finding" in data["predicted_reason"]
+    assert data["exact_wave_speed"] == pytest.approx(wave["wave_speed"], rel=1e-12)
 
 
 @pytest.mark.parametrize("args,word", [(("--angle", "27.5", "--h", "0.1mm"), "below h*")])

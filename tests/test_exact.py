@@ -361,3 +361,33 @@ def test_speed_map_validates_input():
 
 def test_solution_type():
     assert isinstance(solve_wave(LAW, RAD(27.5), 1e-3), WaveSolution)
+
+
+@pytest.mark.parametrize("angle_deg,h0_mm", [(27.5, 1.0), (27.5, 0.3), (27.5, 2.0), (25.0, 0.9), (32.0, 0.15)])
+def test_prediction_for_a_law_of_ones_own_matches_the_preset_closed_forms(angle_deg, h0_mm):
+    """The preset written as plain functions (examples/preset_as_own_law.py) is predicted by root finding on its own
+    mu; the preset by the closed forms (5.18)-(5.19) and (5.14)-(5.17): the same outcome, bounds and wave."""
+    import runpy
+    from pathlib import Path
+
+    from retrogressive.exact.prediction import predict_outcome
+    from retrogressive.friction import glass_ballotini_2019
+
+    own = runpy.run_path(str(Path(__file__).resolve().parents[1] / "examples" / "preset_as_own_law.py"))["FUNCTIONS"]
+    zeta, h0 = math.radians(angle_deg), h0_mm * 1e-3
+    a, b = predict_outcome(own, zeta, h0), predict_outcome(glass_ballotini_2019(), zeta, h0)
+    assert a.outcome == b.outcome, (a.reason, b.reason)
+    for name in ("wave_speed", "h0_min", "h_start", "h_inf", "u_inf"):
+        x, y = getattr(a, name), getattr(b, name)
+        assert (math.isnan(x) and math.isnan(y)) or x == pytest.approx(y, rel=1e-9), name
+
+
+def test_prediction_for_a_law_of_ones_own_outside_its_waves_says_why():
+    import runpy
+    from pathlib import Path
+
+    from retrogressive.exact.prediction import predict_outcome
+
+    own = runpy.run_path(str(Path(__file__).resolve().parents[1] / "examples" / "preset_as_own_law.py"))["FUNCTIONS"]
+    pred = predict_outcome(own, math.radians(20.0), 1e-3)
+    assert pred.outcome is None and "slope angle 20 deg" in pred.reason and math.isnan(pred.wave_speed)

@@ -32,6 +32,8 @@ def predict_outcome(law, zeta: float, h0: float, *, free_edge: bool = True) -> E
     """
     nan = math.nan
     if not hasattr(law, "h_start"):
+        if hasattr(law, "mu_start"):  # a law of one's own (mu and mu_start): the same theory by root finding
+            return _predict_by_root_finding(law, zeta, h0, free_edge=free_edge)
         return ExactPrediction(None, f"no exact travelling wave for the {getattr(law, 'name', type(law).__name__)} law",
                                nan, nan, nan, nan, nan)
     if zeta >= law.zeta4:
@@ -61,3 +63,31 @@ def predict_outcome(law, zeta: float, h0: float, *, free_edge: bool = True) -> E
     return ExactPrediction("retrogressive", f"h0_min <= h0 < h_start: exact |u_w| = {100 * sol.wave_speed:.4g} cm/s",
                            sol.wave_speed, lo, hi, sol.h_inf if sol.has_far_field else nan,
                            sol.u_inf if sol.has_far_field else nan)
+
+
+def _predict_by_root_finding(law, zeta: float, h0: float, *, free_edge: bool) -> ExactPrediction:
+    """:func:`predict_outcome` for a law of one's own: the bounds (5.18)–(5.19) and the wave (5.14)–(5.17) from its
+    own μ by root finding (:mod:`.general_wave`, as ``wave`` and ``bounds`` use for such a law)."""
+    from .general_wave import existence_bounds_any, solve_wave_any
+
+    nan = math.nan
+    try:
+        lo, hi, _ = existence_bounds_any(law, zeta)
+    except RetrogressiveError as exc:  # no static layer or no critical point at this angle
+        return ExactPrediction(None, " ".join(str(exc).split()), nan, nan, nan, nan, nan)
+    if h0 >= hi:
+        return ExactPrediction("spontaneous", f"h0 >= h_start = {1e3 * hi:.4g} mm (mu_start(h_start) = tan zeta)",
+                               nan, lo, hi, nan, nan)
+    if not free_edge:
+        return ExactPrediction("static", "nothing perturbs the layer, and below h_start it stays at rest",
+                               nan, lo, hi, nan, nan)
+    if not h0 >= lo:
+        return ExactPrediction("downslope", f"h0 < h0_min = {1e3 * lo:.4g} mm (5.19): no retrogressive wave",
+                               nan, lo, hi, nan, nan)
+    try:
+        sol = solve_wave_any(law, zeta, h0)
+    except RetrogressiveError as exc:
+        return ExactPrediction(None, str(exc), nan, lo, hi, nan, nan)
+    return ExactPrediction("retrogressive", f"h0_min <= h0 < h_start: exact |u_w| = {100 * sol.wave_speed:.4g} cm/s "
+                           f"(root finding on the law's own mu)", sol.wave_speed, lo, hi,
+                           sol.h_inf if sol.has_far_field else nan, sol.u_inf if sol.has_far_field else nan)
