@@ -53,6 +53,8 @@ def test_reproduce_refuses_to_replace_a_foreign_file_before_any_work(tmp_path, w
     target.parent.mkdir(exist_ok=True)
     target.write_bytes(b"my own work")
     (tmp_path / "notes.txt").write_text("other files of the folder are no concern")
+    (tmp_path / "figures").mkdir(exist_ok=True)
+    (tmp_path / "figures" / "my_notes.txt").write_text("nor a note beside the figures: not a figure or a movie")
     start = time.perf_counter()
     for extra in ((), ("--paper-only",), ("--material", "glass_ballotini_2019")):
         one_error_line(invoke("reproduce", "--quick", *extra, "--out", tmp_path), str(target),
@@ -542,3 +544,17 @@ def test_reproduce_movies_carry_the_mark(tmp_path):
     frames = [(np.random.default_rng(k).random((16, 24, 3)) * 255).astype(np.uint8) for k in range(3)]
     paths = write_movie(frames, tmp_path / "m", fps=5)
     assert paths and all(is_own_file(p) for p in paths)
+
+
+def test_reproduce_leaves_a_note_beside_its_figures_alone(tmp_path):
+    """Only figures and movies in figures/ and movies/ are checked: `my_notes.txt` there is no file reproduce
+    writes ("would be replaced" was false for it), a foreign PNG is refused with the reason."""
+    from retrogressive.contract.guard import check_folder_contents
+    from retrogressive.errors import OutputError
+
+    (tmp_path / "figures").mkdir()
+    (tmp_path / "figures" / "my_notes.txt").write_text("mine")
+    check_folder_contents(tmp_path, folders=("figures", "movies"))
+    (tmp_path / "figures" / "mine.png").write_bytes(b"png")
+    with pytest.raises(OutputError, match="redraws its figures and movies into"):
+        check_folder_contents(tmp_path, folders=("figures", "movies"))

@@ -363,7 +363,8 @@ def test_solution_type():
     assert isinstance(solve_wave(LAW, RAD(27.5), 1e-3), WaveSolution)
 
 
-@pytest.mark.parametrize("angle_deg,h0_mm", [(27.5, 1.0), (27.5, 0.3), (27.5, 2.0), (25.0, 0.9), (32.0, 0.15)])
+@pytest.mark.parametrize("angle_deg,h0_mm", [(27.5, 1.0), (27.5, 0.3), (27.5, 2.0), (25.0, 0.9), (32.0, 0.15),
+                                             (20.0, 1.0), (21.0, 3.0), (37.0, 1.0), (40.0, 0.3)])
 def test_prediction_for_a_law_of_ones_own_matches_the_preset_closed_forms(angle_deg, h0_mm):
     """The preset written as plain functions (examples/preset_as_own_law.py) is predicted by root finding on its own
     mu; the preset by the closed forms (5.18)-(5.19) and (5.14)-(5.17): the same outcome, bounds and wave."""
@@ -382,12 +383,26 @@ def test_prediction_for_a_law_of_ones_own_matches_the_preset_closed_forms(angle_
         assert (math.isnan(x) and math.isnan(y)) or x == pytest.approx(y, rel=1e-9), name
 
 
-def test_prediction_for_a_law_of_ones_own_outside_its_waves_says_why():
+def test_prediction_for_a_law_that_fails_where_it_was_not_made_is_none_not_an_error():
+    """The bounds are searched on h from 1 nm to 100 m: a law that raises beyond its calibration gives no prediction
+    (the run it follows stands), with the reason."""
     import runpy
     from pathlib import Path
 
+    import numpy as np
+
     from retrogressive.exact.prediction import predict_outcome
+    from retrogressive.friction import CallableFriction
 
     own = runpy.run_path(str(Path(__file__).resolve().parents[1] / "examples" / "preset_as_own_law.py"))["FUNCTIONS"]
-    pred = predict_outcome(own, math.radians(20.0), 1e-3)
-    assert pred.outcome is None and "slope angle 20 deg" in pred.reason and math.isnan(pred.wave_speed)
+
+    def picky(f):
+        def g(h, *rest):
+            if np.any(np.asarray(h) > 1.0):
+                raise ValueError("calibrated for h <= 1 m only")
+            return f(h, *rest)
+        return g
+
+    law = CallableFriction(mu_function=picky(own.mu), mu_start_function=picky(own.mu_start), name="picky")
+    pred = predict_outcome(law, math.radians(24.0), 1e-3)  # below zeta3 h_start is infinite: the search reaches 100 m
+    assert pred.outcome is None and "ValueError" in pred.reason and "calibrated" in pred.reason

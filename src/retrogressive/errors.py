@@ -27,8 +27,9 @@ class ExistenceError(DomainError):
 
 class NoWaveAtAngle(DomainError):
     """A slope angle at which no retrogressive wave exists at any thickness: outside (zeta1, zeta4) for the
-    law (3.6)-(3.8), or, for a law of one's own, no static layer or no critical point there.  An answer
-    ("no wave"), not bad input: the commands report it as null with a reason."""
+    law (3.6)-(3.8), or, for a law of one's own, no static layer or no critical point there.  An angle outside
+    the law's range: ``wave`` and ``bounds`` refuse it as bad input (exit status 2, the angle and the range named);
+    the predictions of ``simulate`` and ``simulate2d`` report no exact wave, with the reason."""
 
 
 class NoSteadyFlow(DomainError):

@@ -180,12 +180,17 @@ def check_output_dir(path: str | os.PathLike, *, what: str = "--out", force: boo
     return folder
 
 
+REDRAWN_SUFFIXES = (".png", ".pdf", ".svg", ".gif", ".mp4")
+"""The kinds of file a command redraws into the subfolders that :func:`check_folder_contents` checks."""
+
+
 def check_folder_contents(folder: str | os.PathLike, *, files: tuple[str, ...] = (), folders: tuple[str, ...] = (),
                           what: str = "--out", accept: frozenset[str] = frozenset()) -> None:
     """Refuse, before any work, an output folder that holds a file of another program where a command writes.
 
-    ``files`` are names inside ``folder`` that the command (re)writes; ``folders`` are subfolders whose every
-    file it may redraw (``reproduce``'s figures/ and movies/).  Each that exists must be a regular file that
+    ``files`` are names inside ``folder`` that the command (re)writes; ``folders`` are subfolders into which it
+    redraws figures and movies (``reproduce``'s figures/ and movies/): their files of those kinds
+    (:data:`REDRAWN_SUFFIXES`) are checked, any other file there (a note of the user's) is left alone.  Each that exists must be a regular file that
     this package wrote (:func:`is_own_file`), or one of ``accept`` (paths relative to ``folder`` that a record
     of ours lists, e.g. the movies of an earlier version, which carried no mark); anything else is an
     :class:`OutputError` naming it, and nothing is written.  The caches a command recomputes itself (``reproduce``'s data/) are not checked here.
@@ -198,7 +203,8 @@ def check_folder_contents(folder: str | os.PathLike, *, files: tuple[str, ...] =
             raise OutputError(f"{what} {str(folder)!r}: {str(path)!r} must be a folder (this command writes into "
                               f"it); remove it or choose another {what}")
         if path.is_dir():
-            candidates += sorted(p for p in path.iterdir() if not p.name.startswith("."))
+            candidates += sorted(p for p in path.iterdir()
+                                 if not p.name.startswith(".") and p.suffix.lower() in REDRAWN_SUFFIXES)
     for path in candidates:
         if not (path.exists() or path.is_symlink()):
             continue
@@ -206,8 +212,11 @@ def check_folder_contents(folder: str | os.PathLike, *, files: tuple[str, ...] =
             kind = "a symbolic link" if path.is_symlink() else "not a regular file"
             raise OutputError(f"{what} {str(folder)!r}: {str(path)!r} is {kind}; remove it or choose another {what}")
         if not is_own_file(path) and path.relative_to(folder).as_posix() not in accept:
-            raise OutputError(f"{what} {str(folder)!r}: {str(path)!r} was not written by retrogressive and would be "
-                              f"replaced; move it away or choose another {what}")
+            where = ("this command writes that file" if path.parent == folder else
+                     f"this command redraws its figures and movies into {str(path.parent)!r} and does not mix them "
+                     f"with another program's")
+            raise OutputError(f"{what} {str(folder)!r}: {str(path)!r} was not written by retrogressive, and {where}; "
+                              f"move it away or choose another {what}")
 
 
 # ------------------------------------------------------------------------------------ the lock

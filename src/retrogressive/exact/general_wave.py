@@ -169,8 +169,10 @@ def existence_bounds_any(law, zeta: float) -> tuple[float, float, float]:
     tan_zeta = math.tan(zeta)
     h_start = start_thickness_any(law, tan_zeta)
     if not h_start > 0:
+        limit = math.degrees(math.atan(float(np.asarray(law.mu_start(np.array([0.0])), dtype=float)[0])))
         raise NoWaveAtAngle(f"slope angle {math.degrees(zeta):.6g} deg: no static layer of friction law "
-                          f"{getattr(law, 'name', '?')!r} holds there (mu_start(0) <= tan zeta), so no wave can exist")
+                          f"{getattr(law, 'name', '?')!r} holds there (mu_start(0) <= tan zeta), so no wave can exist; "
+                          f"a layer holds only below atan(mu_start(0)) = {limit:.6g} deg")
     h_star = min_critical_thickness_any(law, tan_zeta, h_start)
     if not math.isfinite(h_star):
         raise NoWaveAtAngle(f"slope angle {math.degrees(zeta):.6g} deg: friction law {getattr(law, 'name', '?')!r} "

@@ -67,27 +67,55 @@ def predict_outcome(law, zeta: float, h0: float, *, free_edge: bool = True) -> E
 
 def _predict_by_root_finding(law, zeta: float, h0: float, *, free_edge: bool) -> ExactPrediction:
     """:func:`predict_outcome` for a law of one's own: the bounds (5.18)–(5.19) and the wave (5.14)–(5.17) from its
-    own μ by root finding (:mod:`.general_wave`, as ``wave`` and ``bounds`` use for such a law)."""
-    from .general_wave import existence_bounds_any, solve_wave_any
+    own μ by root finding (:mod:`.general_wave`, as ``wave`` and ``bounds`` use for such a law), with the preset's
+    vocabulary where no wave exists: ``spontaneous`` where no layer holds, ``static`` where every sampled flow
+    is braked.  A law that fails on the thicknesses searched gives no prediction (the run it follows stands)."""
+    from .general_wave import existence_bounds_any, solve_wave_any, start_thickness_any
 
     nan = math.nan
+    tan_zeta = math.tan(zeta)
     try:
-        lo, hi, _ = existence_bounds_any(law, zeta)
-    except RetrogressiveError as exc:  # no static layer or no critical point at this angle
-        return ExactPrediction(None, " ".join(str(exc).split()), nan, nan, nan, nan, nan)
-    if h0 >= hi:
-        return ExactPrediction("spontaneous", f"h0 >= h_start = {1e3 * hi:.4g} mm (mu_start(h_start) = tan zeta)",
-                               nan, lo, hi, nan, nan)
-    if not free_edge:
-        return ExactPrediction("static", "nothing perturbs the layer, and below h_start it stays at rest",
-                               nan, lo, hi, nan, nan)
-    if not h0 >= lo:
-        return ExactPrediction("downslope", f"h0 < h0_min = {1e3 * lo:.4g} mm (5.19): no retrogressive wave",
-                               nan, lo, hi, nan, nan)
-    try:
+        h_start = start_thickness_any(law, tan_zeta)
+        if not h_start > 0:
+            return ExactPrediction("spontaneous", "mu_start(0) <= tan zeta: no layer is static", nan, nan, 0.0, nan, nan)
+        try:
+            lo, hi, _ = existence_bounds_any(law, zeta)
+        except RetrogressiveError as exc:  # no critical point below h_start at this angle: no retrogressive wave
+            reason = " ".join(str(exc).split())
+            if h0 >= h_start:
+                return ExactPrediction("spontaneous", f"h0 >= h_start = {1e3 * h_start:.4g} mm; {reason}",
+                                       nan, nan, h_start, nan, nan)
+            if not free_edge or _every_flow_stops(law, tan_zeta):
+                why = ("nothing perturbs the layer" if not free_edge else
+                       "mu(h, Fr) > tan zeta on h in [10 um, 10 cm], Fr in [0, 5]: every flow stops")
+                return ExactPrediction("static", f"{why}; {reason}", nan, nan, h_start, nan, nan)
+            return ExactPrediction(None, reason, nan, nan, h_start, nan, nan)
+        if h0 >= hi:
+            return ExactPrediction("spontaneous", f"h0 >= h_start = {1e3 * hi:.4g} mm (mu_start(h_start) = tan zeta)",
+                                   nan, lo, hi, nan, nan)
+        if not free_edge:
+            return ExactPrediction("static", "nothing perturbs the layer, and below h_start it stays at rest",
+                                   nan, lo, hi, nan, nan)
+        if not h0 >= lo:
+            return ExactPrediction("downslope", f"h0 < h0_min = {1e3 * lo:.4g} mm (5.19): no retrogressive wave",
+                                   nan, lo, hi, nan, nan)
         sol = solve_wave_any(law, zeta, h0)
     except RetrogressiveError as exc:
-        return ExactPrediction(None, str(exc), nan, lo, hi, nan, nan)
+        return ExactPrediction(None, " ".join(str(exc).split()), nan, nan, nan, nan, nan)
+    except Exception as exc:  # the user's law failed on a thickness it was not made for: no prediction, not an error
+        return ExactPrediction(None, f"no exact prediction: the friction law raised {type(exc).__name__}: {exc} "
+                               f"while the bounds were searched (h from 1 nm to 100 m)", nan, nan, nan, nan, nan)
     return ExactPrediction("retrogressive", f"h0_min <= h0 < h_start: exact |u_w| = {100 * sol.wave_speed:.4g} cm/s "
                            f"(root finding on the law's own mu)", sol.wave_speed, lo, hi,
                            sol.h_inf if sol.has_far_field else nan, sol.u_inf if sol.has_far_field else nan)
+
+
+def _every_flow_stops(law, tan_zeta: float) -> bool:
+    """Whether μ(h, Fr) > tan ζ on a grid of h in [10 µm, 10 cm] and Fr in [0, 5] (the range the material loader
+    checks), as below ζ1 for the preset: there no flow is driven, so a perturbed layer comes back to rest."""
+    import numpy as np
+
+    h, fr = np.meshgrid(np.logspace(-5, -1, 41), np.linspace(0.0, 5.0, 51))
+    with np.errstate(all="ignore"):
+        mu = np.asarray(law.mu(h.ravel(), fr.ravel()), dtype=float)
+    return bool(np.all(np.isfinite(mu)) and np.all(mu > tan_zeta))
