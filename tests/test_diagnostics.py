@@ -163,5 +163,10 @@ def test_prediction_outside_the_angle_range():
     assert predict_outcome(LAW, math.radians(20.0), 1e-3).outcome == "static"
     from retrogressive.friction import CoulombFriction
 
-    pred = predict_outcome(CoulombFriction.from_degrees(25.0), ZETA, 1e-3)
-    assert pred.outcome is None and "no exact travelling wave" in pred.reason
+    # Coulomb friction (a law without the preset's closed forms, predicted by root finding on its own mu): above its
+    # angle no layer holds, below it every flow stops; neither has a retrogressive wave
+    coulomb = CoulombFriction.from_degrees(25.0)
+    pred = predict_outcome(coulomb, math.radians(27.5), 1e-3)
+    assert pred.outcome == "spontaneous" and "no layer is static" in pred.reason and math.isnan(pred.wave_speed)
+    pred = predict_outcome(coulomb, math.radians(24.0), 1e-3)
+    assert pred.outcome == "static" and "every flow stops" in pred.reason and math.isnan(pred.wave_speed)
