@@ -28,6 +28,11 @@ MAX_LENGTH = 1000.0
 """Longest chute (m)."""
 MAX_SPEED = 10.0
 """Largest |velocity| of a tap or an inflow (m/s)."""
+LAW_SAMPLE_THICKNESS = (1e-5, 0.1)
+"""Thicknesses (m) on which a law of one's own is sampled: the material loader's sign check of mu and mu_start, and
+the prediction's test that every flow is braked."""
+LAW_SAMPLE_FROUDE = (0.0, 5.0)
+"""Froude numbers on which a law of one's own is sampled (with :data:`LAW_SAMPLE_THICKNESS`)."""
 MAX_BUMP = 1.0
 """Largest |bump amplitude| (m)."""
 MAX_DRY_THICKNESS = 1e-5

@@ -27,7 +27,7 @@ import math
 import numpy as np
 from scipy.optimize import brentq
 
-from ..errors import DomainError, ExistenceError, NoWaveAtAngle
+from ..errors import ExistenceError, NoWaveAtAngle
 
 _EPS = 2.220446049250313e-16
 _RTOL = 4 * _EPS
@@ -164,10 +164,12 @@ def min_critical_thickness_any(law, tan_zeta: float, h_start: float) -> float:
     return hi
 
 
-def existence_bounds_any(law, zeta: float) -> tuple[float, float, float]:
-    """(h0_min, h0_max, h*) at slope ζ (rad) for any law, (5.18)–(5.19) by root finding."""
+def existence_bounds_any(law, zeta: float, *, h_start: float | None = None) -> tuple[float, float, float]:
+    """(h0_min, h0_max, h*) at slope ζ (rad) for any law, (5.18)–(5.19) by root finding; ``h_start``: the value of
+    :func:`start_thickness_any` where the caller has it already."""
     tan_zeta = math.tan(zeta)
-    h_start = start_thickness_any(law, tan_zeta)
+    if h_start is None:
+        h_start = start_thickness_any(law, tan_zeta)
     if not h_start > 0:
         limit = math.degrees(math.atan(float(np.asarray(law.mu_start(np.array([0.0])), dtype=float)[0])))
         raise NoWaveAtAngle(f"slope angle {math.degrees(zeta):.6g} deg: no static layer of friction law "
@@ -185,13 +187,14 @@ def existence_bounds_any(law, zeta: float) -> tuple[float, float, float]:
     return h_star / (1.0 - fr_edge), h_start, h_star
 
 
-def solve_wave_any(law, zeta: float, h0: float):
-    """The travelling wave (:class:`~.travelling_wave.WaveSolution`) for any law, by root finding."""
+def solve_wave_any(law, zeta: float, h0: float, *, bounds: tuple[float, float, float] | None = None):
+    """The travelling wave (:class:`~.travelling_wave.WaveSolution`) for any law, by root finding; ``bounds``: the
+    value of :func:`existence_bounds_any` where the caller has it already."""
     from .travelling_wave import WaveSolution, _existence_message
 
     tan_zeta, cos_zeta = math.tan(zeta), math.cos(zeta)
     g = float(getattr(law, "g", 9.81))
-    lower, upper, h_star = existence_bounds_any(law, zeta)
+    lower, upper, h_star = existence_bounds_any(law, zeta) if bounds is None else bounds
     if not (lower <= h0 < upper):
         raise ExistenceError(_existence_message(h0, zeta, lower, upper), h0_min=lower, h0_max=upper)
 

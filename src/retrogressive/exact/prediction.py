@@ -47,21 +47,30 @@ def predict_outcome(law, zeta: float, h0: float, *, free_edge: bool = True) -> E
         hi = float(bounds.h0_max(law, zeta))
     except RetrogressiveError as exc:
         return ExactPrediction(None, str(exc), nan, nan, nan, nan, nan)
-    if h0 >= hi:
-        return ExactPrediction("spontaneous", f"h0 >= h_start = {1e3 * hi:.4g} mm (5.18)", nan, lo, hi, nan, nan)
-    if not free_edge:
-        return ExactPrediction("static", "nothing perturbs the layer, and below h_start it stays at rest (3.8)",
-                               nan, lo, hi, nan, nan)
-    if not h0 >= lo:
-        outcome = "downslope" if free_edge else "static"
-        return ExactPrediction(outcome, f"h0 < h0_min = {1e3 * lo:.4g} mm (5.19): no retrogressive wave",
-                               nan, lo, hi, nan, nan)
     try:
-        sol = solve_wave(law, zeta, h0)
+        return _against_bounds(h0, lo, hi, free_edge=free_edge, solve=lambda: solve_wave(law, zeta, h0),
+                               start_rule="(5.18)", rest_rule=" (3.8)", method="")
     except RetrogressiveError as exc:
         return ExactPrediction(None, str(exc), nan, lo, hi, nan, nan)
-    return ExactPrediction("retrogressive", f"h0_min <= h0 < h_start: exact |u_w| = {100 * sol.wave_speed:.4g} cm/s",
-                           sol.wave_speed, lo, hi, sol.h_inf if sol.has_far_field else nan,
+
+
+def _against_bounds(h0: float, lo: float, hi: float, *, free_edge: bool, solve, start_rule: str, rest_rule: str,
+                    method: str) -> ExactPrediction:
+    """The outcome of a layer h0 against the bounds h0_min = ``lo``, h_start = ``hi`` (5.18)–(5.19), with the wave
+    that ``solve()`` gives between them; ``start_rule``, ``rest_rule`` and ``method`` are the words for how the
+    bounds and the wave were found (the closed forms, or root finding on a law's own μ)."""
+    nan = math.nan
+    if h0 >= hi:
+        return ExactPrediction("spontaneous", f"h0 >= h_start = {1e3 * hi:.4g} mm {start_rule}", nan, lo, hi, nan, nan)
+    if not free_edge:
+        return ExactPrediction("static", f"nothing perturbs the layer, and below h_start it stays at rest{rest_rule}",
+                               nan, lo, hi, nan, nan)
+    if not h0 >= lo:
+        return ExactPrediction("downslope", f"h0 < h0_min = {1e3 * lo:.4g} mm (5.19): no retrogressive wave",
+                               nan, lo, hi, nan, nan)
+    sol = solve()
+    return ExactPrediction("retrogressive", f"h0_min <= h0 < h_start: exact |u_w| = {100 * sol.wave_speed:.4g} cm/s"
+                           f"{method}", sol.wave_speed, lo, hi, sol.h_inf if sol.has_far_field else nan,
                            sol.u_inf if sol.has_far_field else nan)
 
 
@@ -79,7 +88,7 @@ def _predict_by_root_finding(law, zeta: float, h0: float, *, free_edge: bool) ->
         if not h_start > 0:
             return ExactPrediction("spontaneous", "mu_start(0) <= tan zeta: no layer is static", nan, nan, 0.0, nan, nan)
         try:
-            lo, hi, _ = existence_bounds_any(law, zeta)
+            found = existence_bounds_any(law, zeta, h_start=h_start)
         except RetrogressiveError as exc:  # no critical point below h_start at this angle: no retrogressive wave
             reason = " ".join(str(exc).split())
             if h0 >= h_start:
@@ -90,32 +99,26 @@ def _predict_by_root_finding(law, zeta: float, h0: float, *, free_edge: bool) ->
                        "mu(h, Fr) > tan zeta on h in [10 um, 10 cm], Fr in [0, 5]: every flow stops")
                 return ExactPrediction("static", f"{why}; {reason}", nan, nan, h_start, nan, nan)
             return ExactPrediction(None, reason, nan, nan, h_start, nan, nan)
-        if h0 >= hi:
-            return ExactPrediction("spontaneous", f"h0 >= h_start = {1e3 * hi:.4g} mm (mu_start(h_start) = tan zeta)",
-                                   nan, lo, hi, nan, nan)
-        if not free_edge:
-            return ExactPrediction("static", "nothing perturbs the layer, and below h_start it stays at rest",
-                                   nan, lo, hi, nan, nan)
-        if not h0 >= lo:
-            return ExactPrediction("downslope", f"h0 < h0_min = {1e3 * lo:.4g} mm (5.19): no retrogressive wave",
-                                   nan, lo, hi, nan, nan)
-        sol = solve_wave_any(law, zeta, h0)
+        return _against_bounds(h0, found[0], found[1], free_edge=free_edge,
+                               solve=lambda: solve_wave_any(law, zeta, h0, bounds=found),
+                               start_rule="(mu_start(h_start) = tan zeta)", rest_rule="",
+                               method=" (root finding on the law's own mu)")
     except RetrogressiveError as exc:
         return ExactPrediction(None, " ".join(str(exc).split()), nan, nan, nan, nan, nan)
     except Exception as exc:  # the user's law failed on a thickness it was not made for: no prediction, not an error
         return ExactPrediction(None, f"no exact prediction: the friction law raised {type(exc).__name__}: {exc} "
                                f"while the bounds were searched (h from 1 nm to 100 m)", nan, nan, nan, nan, nan)
-    return ExactPrediction("retrogressive", f"h0_min <= h0 < h_start: exact |u_w| = {100 * sol.wave_speed:.4g} cm/s "
-                           f"(root finding on the law's own mu)", sol.wave_speed, lo, hi,
-                           sol.h_inf if sol.has_far_field else nan, sol.u_inf if sol.has_far_field else nan)
 
 
 def _every_flow_stops(law, tan_zeta: float) -> bool:
     """Whether μ(h, Fr) > tan ζ on a grid of h in [10 µm, 10 cm] and Fr in [0, 5] (the range the material loader
-    checks), as below ζ1 for the preset: there no flow is driven, so a perturbed layer comes back to rest."""
+    checks, :data:`~retrogressive.ranges.LAW_SAMPLE_THICKNESS`), as below ζ1 for the preset: there no flow is driven,
+    so a perturbed layer comes back to rest."""
     import numpy as np
 
-    h, fr = np.meshgrid(np.logspace(-5, -1, 41), np.linspace(0.0, 5.0, 51))
+    from ..ranges import LAW_SAMPLE_FROUDE, LAW_SAMPLE_THICKNESS
+
+    h, fr = np.meshgrid(np.logspace(*np.log10(LAW_SAMPLE_THICKNESS), 41), np.linspace(*LAW_SAMPLE_FROUDE, 51))
     with np.errstate(all="ignore"):
         mu = np.asarray(law.mu(h.ravel(), fr.ravel()), dtype=float)
     return bool(np.all(np.isfinite(mu)) and np.all(mu > tan_zeta))

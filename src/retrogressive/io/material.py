@@ -154,8 +154,10 @@ def _refuse_negative_friction(law, spec: str) -> None:
     data and never be evaluated there)."""
     import numpy as np
 
-    h = np.repeat(np.geomspace(1e-5, 0.1, 9), 7)
-    fr = np.tile(np.array([0.0, 0.05, 0.2, 0.5, 1.0, 2.0, 5.0]), 9)
+    from ..ranges import LAW_SAMPLE_FROUDE, LAW_SAMPLE_THICKNESS
+
+    h = np.repeat(np.geomspace(*LAW_SAMPLE_THICKNESS, 9), 7)
+    fr = np.tile(np.array([LAW_SAMPLE_FROUDE[0], 0.05, 0.2, 0.5, 1.0, 2.0, LAW_SAMPLE_FROUDE[1]]), 9)
     try:
         with np.errstate(all="ignore"):
             values = (("mu", np.asarray(law.mu(h, fr), dtype=float) * np.ones_like(h)),
