@@ -124,6 +124,7 @@ def parse_quantity(text: str | float | int, kind: str, *, name: str = "value", p
             raise DomainError(f"{name} {text!r} is not a {kind.replace('_', ' ')}; write a number with a unit, "
                               f"e.g. {example} (units {valid}; {rule})")
         value, unit, digits = float(match.group(1)), match.group(2), match.group(1)
+    bare_applied = unit is None  # a bare number: the kind's bare rule gives the unit
     if unit is None:
         if bare is None:
             # a non-finite number gets the plain example: "nanmm" would suggest a value that is refused next
@@ -143,17 +144,12 @@ def parse_quantity(text: str | float | int, kind: str, *, name: str = "value", p
         sign = (" >= 0" if allow_zero else " > 0") if must_be_positive else ""
         raise DomainError(f"{name} {text!r} must be a finite {kind.replace('_', ' ')}{sign} (units {valid}; {rule})")
     if must_be_positive:
-        note = f" ({rule})" if unit == bare and not _has_unit(text) else ""  # the rule only where it was applied
+        note = f" ({rule})" if bare_applied else ""  # the rule only where it was applied
         if allow_zero and si < 0:
             raise DomainError(f"{name} {text!r} must be >= 0{note}")
         if not allow_zero and not si > 0:
             raise DomainError(f"{name} {text!r} must be > 0{note}")
     return si
-
-
-def _has_unit(text: object) -> bool:
-    match = _QUANTITY_RE.match(text) if isinstance(text, str) else None
-    return bool(match and match.group(2))
 
 
 def _scaled(value: float, digits: str, factor: float) -> float:
