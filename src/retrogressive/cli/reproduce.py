@@ -23,8 +23,6 @@ cache, checked by its SHA-256 and recomputed)."""
 def listed_by_own_report(out_dir) -> frozenset[str]:
     """The files (relative to ``out_dir``) that its report.json lists, if retrogressive wrote that report: the
     figures and movies of an earlier call, accepted as ours (the movies of earlier versions carried no mark)."""
-    from pathlib import Path
-
     from ..contract.guard import is_own_file
 
     report = Path(out_dir) / "report.json"
@@ -48,6 +46,17 @@ def listed_by_own_report(out_dir) -> frozenset[str]:
 
     walk({key: data.get(key) for key in ("figures", "movies", "beyond")})
     return frozenset(found)
+
+
+def checked_out_folder(out_dir) -> Path:
+    """``--out`` through the output guard: a folder that exists or can be made, with no file of another program where
+    every call rewrites (:data:`REPORT_FILES`, :data:`REDRAWN_FOLDERS`); checked before any work."""
+    from ..contract.guard import check_folder_contents
+    from ..io import check_output_dir
+
+    out_dir = check_output_dir(out_dir)
+    check_folder_contents(out_dir, files=REPORT_FILES, folders=REDRAWN_FOLDERS, accept=listed_by_own_report(out_dir))
+    return out_dir
 
 
 @click.command("reproduce", cls=UnitCommand)
@@ -82,15 +91,13 @@ def reproduce_command(out_dir: Path, quick: bool, paper_only: bool, force: bool,
     either complete or as it was; the figures, movies and report are redrawn on every call.
     """
     from ..figures.reproduction import reproduce
-    from ..contract.guard import check_folder_contents
-    from ..io import OutputLock, check_output_dir
+    from ..io import OutputLock
     from ..io.atomic import interrupt_once
 
     if material is not None or data_file is not None:
         _reproduce_material(out_dir, material, data_file, quick, force, as_json, progress)
         return
-    out_dir = check_output_dir(out_dir)
-    check_folder_contents(out_dir, files=REPORT_FILES, folders=REDRAWN_FOLDERS, accept=listed_by_own_report(out_dir))
+    out_dir = checked_out_folder(out_dir)
     with OutputLock(out_dir, inside=True), interrupt_once():
         page = reproduce(out_dir, quick=quick, force=force, progress=progress, paper_only=paper_only)
     report = json.loads((page.parent / "report.json").read_text(encoding="utf-8"))
@@ -115,8 +122,7 @@ def _reproduce_material(out_dir, material, data_file, quick, force, as_json, pro
     from ..figures.reproduction import reproduce_material
     from ..fitting_data import load_material_data
     from ..friction import HystereticFriction
-    from ..contract.guard import check_folder_contents
-    from ..io import OutputLock, check_output_dir
+    from ..io import OutputLock
     from ..io.atomic import interrupt_once
     from ..io.material import resolve_material
 
@@ -125,8 +131,7 @@ def _reproduce_material(out_dir, material, data_file, quick, force, as_json, pro
         raise ConfigError(f"reproduce --material {material!r}: the figures use the closed forms of the law (3.6)-(3.8); "
                           f"give a preset or a FILE.toml (a Python law of one's own works with wave, bounds and simulate)")
     data = load_material_data(data_file) if data_file is not None else None
-    out_dir = check_output_dir(out_dir)
-    check_folder_contents(out_dir, files=REPORT_FILES, folders=REDRAWN_FOLDERS, accept=listed_by_own_report(out_dir))
+    out_dir = checked_out_folder(out_dir)
     with OutputLock(out_dir, inside=True), interrupt_once():
         page = reproduce_material(out_dir, law, data=data, data_file=data_file, quick=quick, force=force,
                                   progress=progress)
