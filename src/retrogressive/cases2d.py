@@ -473,10 +473,10 @@ def run_point_case(case: PointFailureCase = PointFailureCase(), *, out: str | os
         from .io.cf import flag_attributes
 
         summary = analysed.summary()
-        no_theta = summary["limiter_theta"] is None  # superbee: the file omits limiter_theta (see attributes())
+        # limiter_theta is the case's attribute (attributes(): absent with superbee, which has none), not the summary's
         attrs = _file_attrs(case, result.status) | {
-            k: v for k, v in summary.items() if k not in ("output", "cells_x", "cells_y", "dx", "dy", "angle_deg", "h0")
-            and not (no_theta and k.startswith("limiter_theta"))}
+            k: v for k, v in summary.items() if k not in ("output", "cells_x", "cells_y", "dx", "dy", "angle_deg", "h0",
+                                                          "limiter_theta", "limiter_theta_reason")}
         variables = _track_variables(track) | _avalanche_variables(case, result, avalanche) | {
             "mobilised": (("y", "x"), result.moved,  # stored as int8 (FieldStream): flag_values of that type
                           flag_attributes(np.int8, ("never_moved", "moved"),
