@@ -67,9 +67,8 @@ def _no_steady_flow(law, material: str, angle: float, h: float, viscous: bool, w
     data: dict = {key: None for key in NO_FLOW_KEYS}
     for key in NO_FLOW_KEYS:
         data[f"{key}_reason"] = reason
-    if law.zeta1 < angle < law.zeta2:
-        data["h_star"] = float(law.h_star(angle))
-        del data["h_star_reason"]
+    data["h_star"] = float(law.h_star(angle))  # NoSteadyFlow comes only inside (zeta1, zeta2), where h* exists
+    del data["h_star_reason"]
     data.update(h=h, wavelength=wavelength, note=reason, angle_deg=display_degrees(angle), viscous=viscous,
                 **law_summary(law, material))
     rows = [("material", f"{material} (kappa = {law.kappa:g}, beta* = {law.beta_star:g})"),
