@@ -48,22 +48,17 @@ def wave(angle: float, h0: float, lam: float, law: HystereticFriction, material:
 
 
 def _no_wave(law, material: str, angle: float, h0: float, lam: float, reason: str, as_json: bool,
-             bounds: tuple[float, float] | None) -> None:
-    """A layer where no wave exists: every property of the wave is null (--json) or "none", with the reason (exit 0).
-
-    ``bounds`` is (h0_min, h0_max) at this angle, or None where no thickness has a wave (then null, with the
-    reason)."""
+             bounds: tuple[float, float]) -> None:
+    """A layer where no wave exists: every property of the wave is null (--json) or "none", with the reason (exit 0);
+    ``bounds`` is (h0_min, h0_max) at this angle (an angle without waves at any thickness is bad input: exit 2)."""
     reason = " ".join(reason.split())
     data: dict = {"angle_deg": display_degrees(angle), "waves_exist": False, "h0": h0}
     for key in ("h_c", "Fr_c", "u_c", "u_w", "wave_speed", "h_inf", "u_inf", "Fr_inf"):
         data[key], data[f"{key}_reason"] = None, reason
-    lo, hi = bounds if bounds is not None else (float("nan"), float("nan"))
+    lo, hi = bounds
     data.update(h0_min=lo, h0_max=hi, has_far_field=False, note=reason, surface_speed=None,
                 surface_speed_reason=reason, **{"lambda": lam}, **law_summary(law, material))
-    if bounds is None:
-        data.update(h0_min_reason=reason, h0_max_reason=reason)
-    bounds_text = (f"waves exist for {fmt_mm(lo)} <= h0 < {fmt_mm(hi)}" if bounds is not None
-                   else "no wave at any thickness at this angle")
     rows = [("material", law_text(law, material)), ("slope angle", fmt_deg(angle, 3)),
-            ("static layer h0", f"{fmt_mm(h0)}  ({bounds_text})"), ("wave", "none: " + reason)]
+            ("static layer h0", f"{fmt_mm(h0)}  (waves exist for {fmt_mm(lo)} <= h0 < {fmt_mm(hi)})"),
+            ("wave", "none: " + reason)]
     emit(data, as_json, rows, "No retrogressive travelling wave (Russell et al. 2019, section 5)", "wave")
