@@ -72,3 +72,34 @@ def test_lazy_group_lists_and_resolves_every_command():
         command = main.get_command(ctx, name)
         assert isinstance(command, click.Command) and command.name == name
     assert main.get_command(ctx, "no-such-command") is None
+
+
+@pytest.mark.parametrize("args", [
+    ["simulate", "--cells", "200", "--t-end", "0.002", "--out", "s.nc", "--json"],
+    ["simulate2d", "--cells-x", "40", "--cells-y", "20", "--t-end", "0.002", "--out", "s2.nc", "--json"],
+])
+def test_console_script_single_runs_spare_numbas_blas_probe(tmp_path, args):
+    """The console script's simulate and simulate2d load their kernels without importing scipy.linalg (Numba's
+    BLAS probe, 0.15-0.2 s of the start; retrogressive.numba_cache.blas_probe_spared), and still finish."""
+    proc = subprocess.run([sys.executable, "-X", "importtime", "-m", "retrogressive", *args], capture_output=True,
+                          text=True, cwd=tmp_path, timeout=1200)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    imported = {line.rsplit("|", 1)[-1].strip() for line in proc.stderr.splitlines() if line.startswith("import time:")}
+    assert "numba.np.arraymath" in imported and "scipy.linalg" not in imported
+    assert json.loads(proc.stdout)["steps"] > 0
+
+
+def test_spared_blas_probe_leaves_scipy_linalg_importable(tmp_path):
+    got = _loaded("from retrogressive import numba_cache\nnumba_cache.spare_blas_probe = True\n"
+                  "from retrogressive.solver.stepper import warm_up\nwarm_up()\n"
+                  "assert 'scipy.linalg' not in sys.modules\n"
+                  "import scipy.linalg, scipy.optimize\n"
+                  "assert scipy.optimize.brentq(lambda x: x * x - 2.0, 0.0, 2.0) > 1.41", tmp_path)
+    assert "scipy.optimize" in got["loaded"]
+
+
+def test_library_processes_keep_numbas_blas_probe(tmp_path):
+    """Outside the console script (a program, a notebook) the probe runs: code of the user's own may call BLAS."""
+    got = _loaded("from retrogressive.solver2d.stepper import warm_up_2d\nwarm_up_2d()\n"
+                  "assert 'scipy.linalg' in sys.modules and sys.modules['scipy.linalg'] is not None", tmp_path)
+    assert got["numba"]

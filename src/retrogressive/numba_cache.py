@@ -1,5 +1,6 @@
-"""A writable home for Numba's on-disk cache of compiled kernels, or none: never a failure; and the
-OpenMP wait policy of the parallel kernels (:func:`prefer_passive_openmp`).
+"""A writable home for Numba's on-disk cache of compiled kernels, or none: never a failure; the
+OpenMP wait policy of the parallel kernels (:func:`prefer_passive_openmp`); and Numba's start without
+its BLAS probe in the command line's processes (:func:`blas_probe_spared`).
 
 The kernels are compiled with ``cache=True``.  Numba stores the machine code beside the source
 (``__pycache__``) or in the user's cache folder (``~/.cache/numba``), and *refuses to define* a
@@ -16,11 +17,13 @@ runs once when the package is imported, before Numba is, and picks in order:
 
 from __future__ import annotations
 
+import contextlib
 import os
 import stat
 import sys
 import tempfile
 import warnings
+from collections.abc import Iterator
 from pathlib import Path
 
 _PACKAGE = Path(__file__).parent
@@ -115,3 +118,31 @@ def prefer_passive_openmp() -> None:
     machine the 2-D kernel ran 1.54× one core's speed spinning against 1.75× passive at 10⁶ cells
     (docs/explanation/performance.md)."""
     os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+
+
+spare_blas_probe = False
+"""Set by the console script (:func:`retrogressive.cli.run`), whose process compiles and runs the package's
+kernels only: none of them calls BLAS or LAPACK.  Off in every other process (a program, a notebook, a test),
+where code of the user's own may."""
+
+
+@contextlib.contextmanager
+def blas_probe_spared() -> Iterator[None]:
+    """The first load of a kernel, without Numba's probe for scipy's BLAS, where :data:`spare_blas_probe` is set.
+
+    When the first kernel of a process is loaded, Numba builds its array registry (``numba.np.arraymath``), which
+    imports ``scipy.linalg.cython_blas`` to learn whether ``np.dot`` can be compiled.  That import runs
+    ``scipy.linalg``'s whole ``__init__``: 0.15–0.2 s of a 0.6–1.2 s start with scipy 1.17 and numpy 2.4
+    (docs/explanation/performance.md), for a capability no kernel of ours uses.  Here the import fails at once
+    (``sys.modules["scipy.linalg"] = None``), so Numba records that BLAS is absent, for this process only, and
+    ``scipy.linalg`` imports normally again afterwards.  A no-op where the flag is off, where Numba's registry is
+    built already, or where ``scipy.linalg`` is imported already (the probe then costs nothing)."""
+    if not spare_blas_probe or "numba.np.arraymath" in sys.modules or "scipy.linalg" in sys.modules:
+        yield
+        return
+    sys.modules["scipy.linalg"] = None  # type: ignore[assignment]
+    try:
+        yield
+    finally:
+        if "scipy.linalg" in sys.modules and sys.modules["scipy.linalg"] is None:
+            del sys.modules["scipy.linalg"]

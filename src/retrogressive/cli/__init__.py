@@ -14,6 +14,9 @@ import sys
 
 __all__ = ["main", "run"]
 
+_SINGLE_RUNS = ("simulate", "simulate2d")
+"""Commands whose process spares Numba's BLAS probe (:func:`retrogressive.numba_cache.blas_probe_spared`)."""
+
 
 def run(args=None, prog_name: str = "retrogressive") -> None:
     """Entry point of the ``retrogressive`` command and of ``python -m retrogressive``."""
@@ -34,6 +37,11 @@ def run(args=None, prog_name: str = "retrogressive") -> None:
         # the handler also remembers it, so that one swallowed inside C code (Numba) still stops the run
         signal.signal(signal.SIGINT, raise_interrupt)
     sys.unraisablehook = quiet_unraisable(sys.unraisablehook)
+    from .. import numba_cache
+
+    argv = sys.argv[1:] if args is None else list(args)
+    # a single run in one thread runs only the package's kernels, and no other thread imports scipy meanwhile
+    numba_cache.spare_blas_probe = bool(argv) and argv[0] in _SINGLE_RUNS
     try:
         main(args, prog_name=prog_name)
         code = 0

@@ -17,6 +17,7 @@ from typing import Any, Protocol, Sequence
 import numpy as np
 
 from ..errors import ArgumentTypeError, ConfigError, SimulationBlowUp
+from ..numba_cache import blas_probe_spared
 from ..ranges import require_step_budget
 from ..resources import BYTES_PER_CELL_SOLVER, require_memory
 from ..units import require_real
@@ -244,7 +245,8 @@ def warm_up(parallel: bool = False) -> None:
     work += [np.zeros(n + 1)] if parallel else []
     work += [np.zeros(n, dtype=np.bool_)]
     params = np.array([9.0, 1.0, 1e-3, 0.25, 1.0, 1e-9, 0.01, 2.0, 0.0, 0.0, 0.4, 0.6, 0.45, 2e-4, 0.14, 0.19, 1.0])
-    kn.advance(h, m, *work, 0.0, 1e-3, 10, params, np.array([0, 1], dtype=np.int64), np.zeros(10))
+    with blas_probe_spared():
+        kn.advance(h, m, *work, 0.0, 1e-3, 10, params, np.array([0, 1], dtype=np.int64), np.zeros(10))
     _COMPILED.add(parallel)
 
 

@@ -12,6 +12,7 @@ import numpy as np
 
 from ..errors import ArgumentTypeError, ConfigError, SimulationBlowUp
 from ..friction.custom import compiled_kernel_spec
+from ..numba_cache import blas_probe_spared
 from ..ranges import require_step_budget
 from ..resources import require_memory
 from ..solver.callbacks import CallbackSchedule
@@ -339,10 +340,12 @@ def warm_up_2d(parallel: bool = False) -> None:
     h = np.full(shape, 1e-3)
     params = np.array([9.0, 1.0, 1e-3, 0.25, 1.0, 1e-9, 0.01, 2.0, 1.0, 1.0, 0.4, 0.6, 0.45, 2e-4, 0.14, 0.19, 1.0,
                        1e-3, 1.0, 1.0])
-    kn.advance(h, np.zeros(shape), np.zeros(shape), np.zeros(shape, dtype=np.bool_), *work_arrays(shape, parallel=parallel),
-               np.zeros(4),
-               0.0, 1e-3, 5, params, np.array([0, 1, 3, 3], dtype=np.int64), np.array([[0.0, 0.0, 0.0, 0.0, 6.0], [0.0, 0.0, 0.0, 0.0, 6.0],
-                                                                           [0.0, 0.0, 0.0, 0.0, 4.0], [0.0, 0.0, 0.0, 0.0, 4.0]]))
+    inflow = np.array([[0.0, 0.0, 0.0, 0.0, 6.0], [0.0, 0.0, 0.0, 0.0, 6.0], [0.0, 0.0, 0.0, 0.0, 4.0],
+                       [0.0, 0.0, 0.0, 0.0, 4.0]])
+    with blas_probe_spared():
+        kn.advance(h, np.zeros(shape), np.zeros(shape), np.zeros(shape, dtype=np.bool_),
+                   *work_arrays(shape, parallel=parallel), np.zeros(4), 0.0, 1e-3, 5, params,
+                   np.array([0, 1, 3, 3], dtype=np.int64), inflow)
     _COMPILED.add(parallel)
 
 
