@@ -515,6 +515,16 @@ def test_full_disk_says_no_space_with_file_and_size(tmp_path):
 
 
 @pytest.mark.root
+def test_full_disk_during_a_2d_run_says_no_space_and_keeps_the_old_output(tmp_path):
+    """simulate2d writes its snapshots from a thread of its own: a disk that fills meanwhile is still one error line."""
+    with mounted_tmpfs(tmp_path / "small", "size=600k") as small:
+        out = small / "a.nc"
+        out.write_text("old")
+        one_error_line(invoke("simulate2d", "--out", str(out), "--force"), "no space left on device", str(out))
+        assert out.read_text() == "old" and not list(small.glob(".*.tmp"))
+
+
+@pytest.mark.root
 def test_read_only_home_and_package_still_run(tmp_path):
     """Numba cannot cache in the package folder or ~/.cache: the run falls back and never fails."""
     if not _is_root() or shutil.which("unshare") is None:

@@ -417,12 +417,14 @@ def min_climb_2d(case: PointFailureCase) -> float:
 
 def run_point_case(case: PointFailureCase = PointFailureCase(), *, out: str | os.PathLike | None = None,
                    partial: str | os.PathLike | None = None, progress: bool | None = False,
-                   extra_callbacks=()) -> PointCaseResult:
+                   extra_callbacks=(), background_writes: bool = False) -> PointCaseResult:
     """Simulate ``case``; measure its upslope front, footprint, opening angle and outcome.
 
     With ``out`` the snapshots stream to a temporary file that is renamed onto ``out`` when the run
     and its diagnostics are complete.  If the run blows up or is interrupted, the last good state is
     kept and, with ``partial``, the file so far is completed there; then the exception propagates.
+    ``background_writes``: the snapshots are written by a thread of their own while the run steps
+    (:class:`~.io.stream.FieldStream`); only where no other thread uses netCDF during the run.
     """
     if not isinstance(case, PointFailureCase):
         raise ArgumentTypeError(f"run_point_case case = {case!r} must be a PointFailureCase, not {type(case).__name__}")
@@ -432,6 +434,8 @@ def run_point_case(case: PointFailureCase = PointFailureCase(), *, out: str | os
                                     f"not {type(value).__name__}")
     if progress not in (None, True, False):
         raise ArgumentTypeError(f"run_point_case progress = {progress!r} must be True, False or None (automatic)")
+    if not isinstance(background_writes, bool):
+        raise ArgumentTypeError(f"run_point_case background_writes = {background_writes!r} must be True or False")
     h, u, v = case.initial_state()
     grid = case.grid
     row = _centre_row(case)
@@ -451,7 +455,8 @@ def run_point_case(case: PointFailureCase = PointFailureCase(), *, out: str | os
 
         stream = FieldStream(out, x=grid.x, y=grid.y, interval=case.output_interval,
                              x_attrs={"long_name": "downslope distance from the upslope side (cell centre)", "units": "m"},
-                             y_attrs={"long_name": "cross-slope distance from the centreline (cell centre)", "units": "m"})
+                             y_attrs={"long_name": "cross-slope distance from the centreline (cell centre)", "units": "m"},
+                             background=background_writes)
         callbacks.insert(0, stream)
     if progress is not False:
         callbacks.append(ProgressBar(case.t_end, enabled=progress, desc="simulate2d"))

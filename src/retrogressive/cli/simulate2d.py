@@ -192,8 +192,10 @@ def simulate2d_command(config, angle, h0, length, width, cells_x, cells_y, t_end
 
         with OutputLock(out), interrupt_once():
             try:
+                # the command's process has no other thread using netCDF: the snapshots can be written by one
                 result = run_point_case(case, out=out, partial=partial, progress=None if not as_json else False,
-                                        extra_callbacks=(StopOnInterrupt(case.diagnostic_interval),))
+                                        extra_callbacks=(StopOnInterrupt(case.diagnostic_interval),),
+                                        background_writes=True)
             except (SimulationBlowUp, KeyboardInterrupt) as exc:
                 saved = getattr(exc, "partial_output", None)
                 if saved is not None:

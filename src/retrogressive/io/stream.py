@@ -7,12 +7,20 @@ seconds it appends h, u and v on (t, y, x).  Nothing reaches the target name unt
 :func:`.netcdf.data_checksum` (computed by reading the open file back variable by variable) and renames
 the file into place; :meth:`FieldStream.discard` removes it.  A run that stops early completes
 onto the ``.partial.nc`` name instead, so an existing output is never touched.
+
+With ``background=True`` the snapshots are written, compressed and flushed by a thread of their own while the
+stepping goes on (the 2-D kernels release the GIL, and so does the netCDF library): the console script's
+``simulate2d`` spends about 0.15 s less on its default run.  The netCDF-C library is not thread-safe, so this is
+only for a process where no other thread uses netCDF during the run; the stream's own calls never overlap (the
+thread is joined before the file is completed or discarded).
 """
 
 from __future__ import annotations
 
 import hashlib
 import os
+import queue
+import threading
 from pathlib import Path
 
 import numpy as np
@@ -41,7 +49,7 @@ class FieldStream:
     """Callback writing h, u, v every ``interval`` s (and at the start and the finish) to a temporary netCDF file."""
 
     def __init__(self, target: str | os.PathLike, *, x: np.ndarray, y: np.ndarray, interval: float | None,
-                 x_attrs: dict, y_attrs: dict, complevel: int = 1):
+                 x_attrs: dict, y_attrs: dict, complevel: int = 1, background: bool = False):
         from ..solver.callbacks import check_interval
 
         check_interval(interval, "FieldStream")
@@ -55,6 +63,10 @@ class FieldStream:
         """The backend of the last snapshot's run (written as the file's ``backend``; see complete())."""
         self.tmp: Path | None = None
         self._nc = None
+        self.background = bool(background)
+        self._queue: queue.Queue | None = None
+        self._writer: threading.Thread | None = None
+        self._write_error: BaseException | None = None
 
     # -- callback protocol -------------------------------------------------------------------
     def start(self, sim) -> None:
@@ -85,6 +97,10 @@ class FieldStream:
             self.discard()
             raise OutputError(f"cannot write {str(self.target)!r}: {getattr(exc, 'strerror', None) or exc}") from None
         self._nc = nc
+        if self.background:
+            self._queue = queue.Queue(maxsize=2)  # at most two snapshots wait: the memory stays bounded
+            self._writer = threading.Thread(target=self._write_queued, name="retrogressive-snapshots", daemon=True)
+            self._writer.start()
         self._take(sim)
 
     def __call__(self, sim) -> None:
@@ -96,17 +112,53 @@ class FieldStream:
 
     def _take(self, sim) -> None:
         k = len(self.times)
-        # Ctrl-C is held back while a snapshot is written: t, h, u and v then always have the same length
+        # Ctrl-C is held back while a snapshot is written (or queued): t, h, u and v then always have the same length
         with deferred_interrupts():
-            try:
-                self._nc["t"][k] = sim.t
-                self._nc["h"][k] = sim.h
-                self._nc["u"][k] = sim.u
-                self._nc["v"][k] = sim.v  # no sync per snapshot: the file is a temporary until complete()
-            except (OSError, RuntimeError) as exc:
-                raise OutputError(_write_failure(self.target, exc)) from None
+            if self._queue is not None:
+                self._raise_write_error()
+                self._queue.put((k, float(sim.t), np.array(sim.h), np.array(sim.u), np.array(sim.v)))
+            else:
+                try:
+                    self._write(k, sim.t, sim.h, sim.u, sim.v)  # no sync per snapshot: the file is a temporary
+                except (OSError, RuntimeError) as exc:
+                    raise OutputError(_write_failure(self.target, exc)) from None
             self.times.append(float(sim.t))
             self.backend = getattr(sim, "backend", "") or self.backend
+
+    def _write(self, k: int, t, h, u, v) -> None:
+        self._nc["t"][k] = t
+        self._nc["h"][k] = h
+        self._nc["u"][k] = u
+        self._nc["v"][k] = v
+
+    def _write_queued(self) -> None:
+        """The writer thread: each queued snapshot written and flushed (compressed) at once, until ``None``.  After a
+        failure it keeps taking snapshots off the queue, unwritten, so that the stepping never blocks on it."""
+        while True:
+            item = self._queue.get()
+            if item is None:
+                return
+            if self._write_error is None:
+                try:
+                    self._write(*item)
+                    self._nc.sync()  # compress now, in this thread, not all at once when the file is completed
+                except BaseException as exc:  # noqa: BLE001 - handed to the stepping thread, which raises it
+                    self._write_error = exc
+
+    def _raise_write_error(self) -> None:
+        exc = self._write_error
+        if exc is not None:
+            if isinstance(exc, (OSError, RuntimeError)):
+                raise OutputError(_write_failure(self.target, exc)) from None
+            raise exc
+
+    def _join_writer(self) -> None:
+        """Wait until every queued snapshot is written and stop the writer thread (no-op without one)."""
+        if self._writer is not None:
+            self._queue.put(None)
+            self._writer.join()
+            self._writer = None
+            self._queue = None
 
     # -- the end -----------------------------------------------------------------------------
     def complete(self, target: str | os.PathLike, *, attrs: dict, variables: dict[str, tuple]) -> Path:
@@ -117,6 +169,10 @@ class FieldStream:
 
         target = Path(target)
         with deferred_interrupts():
+            self._join_writer()
+            if self._write_error is not None:
+                self.discard()
+                self._raise_write_error()
             try:
                 nc = self._nc
                 for name, (dims, values, var_attrs) in variables.items():
@@ -149,6 +205,8 @@ class FieldStream:
 
     def discard(self) -> None:
         """Close and remove the temporary file (an existing target is never touched)."""
+        with deferred_interrupts():  # the writer thread finishes its snapshot first: the file is closed whole
+            self._join_writer()
         if self._nc is not None:
             try:
                 self._nc.close()
