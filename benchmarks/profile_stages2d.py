@@ -166,7 +166,7 @@ def make_passes(problem, state, params, work, parallel: bool):
     from retrogressive.solver2d import kernels_numba_parallel as P
     from retrogressive.solver2d.kernels_numpy import THREADS
 
-    (hp, mxp, myp, up, vp, h1, mx1, my1, hold, fxh, fxm, fxn, fyh, fym, fyn, slopes, speed_x, speed_y, row_speed,
+    (hp, mxp, myp, up, vp, h1, mx1, my1, hold, fxh, fxm, fxn, fyh, fym, fyn, slopes, speed_x, speed_y, row_speed, _memo,
      spans, stage_out) = work
     h, mx, my = (a.copy() for a in state)
     moved = np.zeros(h.shape, dtype=np.bool_)

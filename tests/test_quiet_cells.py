@@ -50,8 +50,10 @@ def _run(backend, problem, h, u, v, steps, skip, options=None):
 
 
 def _assert_identical(a, b):
+    """Byte for byte (so -0.0 and 0.0 differ)."""
     for name, x, y in zip(("t", "steps", "h", "mx", "my", "moved", "out"), a, b):
-        assert np.array_equal(x, y), f"{name} differs"
+        assert np.asarray(x).dtype == np.asarray(y).dtype and np.asarray(x).tobytes() == np.asarray(y).tobytes(), \
+            f"{name} differs"
 
 
 CASES = {
@@ -123,3 +125,155 @@ def test_skipping_quiet_cells_changes_no_bit_on_random_layers(zeta, h0, x0, y0, 
     full, _ = _run("numba", problem, h, u, v, 150, skip=False)
     quiet, _ = _run("numba", problem, h, u, v, 150, skip=True)
     _assert_identical(full, quiet)
+
+
+# --- The quiet cells kept from one call of advance to the next -------------------------------------
+def _run_split(backend, problem, h, u, v, steps, *, forget, options=None, edit=None):
+    """``steps`` steps in many short calls of the kernel (1, 2, 3 or 5 steps each, stopping also at every 2.5 ms,
+    as callback stops do); ``forget``: each call starts afresh (the behaviour before the memo).  ``edit(call, state,
+    codes, inflow, work)`` may change the state, codes or inflow table between calls.  The final state and the number of
+    calls that resumed."""
+    module, parallel = KERNELS[backend]
+    params = pack_params_2d(problem, options or default_options_2d())
+    codes, inflow = problem.boundary_codes, problem.inflow_table
+    hh = h.copy()
+    mx, my = h * u, h * v
+    moved = (mx != 0) | (my != 0)
+    out = np.zeros(4)
+    work = kernels_numba.work_arrays(problem.grid.shape, parallel=parallel)
+    t, done, calls, resumed = 0.0, 0, 0, 0
+    while done < steps and t < 10.0:
+        if edit is not None:
+            edit(calls, (hh, mx, my), codes, inflow, work)
+        if forget:
+            kernels_numba.forget_quiet_cells(work)
+        resumed += kernels_numba.will_resume(hh, mx, my, work, params, codes, inflow)
+        k = math.floor(t / 2.5e-3) + 1
+        k += 1 if k * 2.5e-3 <= t else 0  # t may lie a rounding above a stop
+        t_stop = k * 2.5e-3
+        t, n, status = module.advance(hh, mx, my, moved, *work, out, t, t_stop, min((1, 2, 3, 5)[calls % 4],
+                                      steps - done), params, codes, inflow)
+        assert status in (0, 1)
+        done += n
+        calls += 1
+    return (t, done, hh, mx, my, moved, out), calls, resumed
+
+
+@pytest.mark.parametrize("backend", list(KERNELS))
+@pytest.mark.parametrize("case", list(CASES))
+def test_resuming_across_calls_changes_no_bit(case, backend):
+    """A run in many short calls that keep their quiet cells gives, bit for bit, the run whose every call starts
+    afresh; and every call but the first resumed."""
+    problem, h, u, v = _layer(**CASES[case])
+    fresh, calls, resumed = _run_split(backend, problem, h, u, v, 400, forget=True)
+    assert resumed == 0
+    kept, calls_kept, resumed = _run_split(backend, problem, h, u, v, 400, forget=False)
+    _assert_identical(fresh, kept)
+    assert calls_kept == calls > 100 and resumed == calls - 1
+
+
+@pytest.mark.parametrize("options", [default_options_2d(scheme="kt", reconstruction="conservative",
+                                                        limiter_theta=1.0),
+                                     default_options_2d(limiter="superbee")], ids=["kt-conservative", "superbee"])
+def test_resuming_across_calls_changes_no_bit_with_other_schemes(options):
+    problem, h, u, v = _layer()
+    fresh, _, _ = _run_split("numba", problem, h, u, v, 300, forget=True, options=options)
+    kept, calls, resumed = _run_split("numba", problem, h, u, v, 300, forget=False, options=options)
+    _assert_identical(fresh, kept)
+    assert resumed == calls - 1
+
+
+def _edit_a_quiet_cell(call, state, codes, inflow, work, initial):
+    """At call 30, a cell of the layer as it started, outside the cells the next stage updates (a call that resumed
+    would miss it); at call 60, the last cell's cross-slope momentum 0.0 made -0.0."""
+    hh, mx, my = state
+    if call == 30:
+        act = work[-2][0]
+        ny, nx = hh.shape
+        j, i = next((j, i) for j in range(ny) for i in range(nx)
+                    if hh[j, i] == initial[j, i] > 0 and not act[j, 0] - 3 <= i < act[j, 1] + 3)
+        hh[j, i] += 1e-5
+    elif call == 60:
+        at_rest = np.flatnonzero((my == 0.0) & ~np.signbit(my))
+        my.flat[at_rest[-1]] = -0.0
+    else:
+        return False
+    return True
+
+
+def _edit_the_inflow(call, state, codes, inflow, work, initial):
+    """At call 30 a new inflow state on x_min; at call 60, y_max shut."""
+    if call == 30:
+        inflow[0, 0] *= 1.5
+    elif call == 60:
+        codes[3] = kernels_numba.CLOSED
+    else:
+        return False
+    return True
+
+
+@pytest.mark.parametrize("backend", list(KERNELS))
+@pytest.mark.parametrize("case, edit", [("point retrogressive", _edit_a_quiet_cell), ("inflow sides", _edit_the_inflow)],
+                         ids=["state", "inflow"])
+def test_a_call_after_an_edit_starts_afresh(case, edit, backend):
+    """An edit of the state (even in a cell that no stage would update, even -0.0 for 0.0), a new inflow state and a
+    shut inflow side each make the next call start afresh, so the run is the one whose calls all start afresh."""
+    problem, h, u, v = _layer(**CASES[case])
+    events = []
+
+    def editing(call, state, codes, inflow, work):
+        if edit(call, state, codes, inflow, work, h):
+            events.append(call)
+
+    fresh, calls, _ = _run_split(backend, problem, h, u, v, 300, forget=True, edit=editing)
+    assert events == [30, 60] and calls > 60
+    kept, calls_kept, resumed = _run_split(backend, problem, h, u, v, 300, forget=False, edit=editing)
+    _assert_identical(fresh, kept)
+    assert calls_kept == calls and resumed == calls - 1 - 2
+
+
+@pytest.mark.parametrize("backend", list(KERNELS))
+def test_resuming_the_default_point_failure_changes_no_bit(backend, monkeypatch):
+    """The default point failure (`retrogressive simulate2d`, its 1 ms diagnostics: a call of advance per stop) at
+    half the cells, to 0.2 s: the same result, the same diagnostics, bit for bit, as with every call started afresh."""
+    from types import SimpleNamespace
+
+    from retrogressive.cases2d import PointFailureCase, run_point_case
+    from retrogressive.solver2d import stepper
+
+    case = PointFailureCase(cells_x=120, cells_y=60, t_end=0.2, options=default_options_2d(backend=backend))
+    real = stepper.resolve_kernels_2d
+    tally = {"calls": 0, "resumed": 0}
+
+    def wrapped(forget):
+        def resolve(backend, law, params):
+            kernels, ran_on, params = real(backend, law, params)
+
+            def advance(h, mx, my, moved, *rest):
+                work, (codes, inflow) = rest[:22], rest[-2:]
+                if forget:
+                    kernels_numba.forget_quiet_cells(work)
+                tally["calls"] += 1
+                tally["resumed"] += kernels_numba.will_resume(h, mx, my, work, params, codes, inflow)
+                return kernels.advance(h, mx, my, moved, *rest)
+
+            return SimpleNamespace(advance=advance), ran_on, params
+        return resolve
+
+    monkeypatch.setattr(stepper, "resolve_kernels_2d", wrapped(True))
+    fresh = run_point_case(case)
+    assert tally["resumed"] == 0
+    calls = tally["calls"]
+    tally.update(calls=0, resumed=0)
+    monkeypatch.setattr(stepper, "resolve_kernels_2d", wrapped(False))
+    kept = run_point_case(case)
+    assert tally["calls"] == calls >= 200 and tally["resumed"] == calls - 1
+    a, b = fresh.result, kept.result
+    assert (a.steps, a.t, a.mass_out, a.status) == (b.steps, b.t, b.mass_out, b.status)
+    for name in ("h", "u", "v", "moved"):
+        assert np.array_equal(getattr(a, name), getattr(b, name)), name
+    drop = ("wall_time", "cell_updates_per_second")
+    summaries = [{k: v for k, v in r.summary().items() if k not in drop} for r in (fresh, kept)]
+    assert summaries[0] == summaries[1] and summaries[0]["mobilised_area"] > 0
+    for name in ("times", "front", "area", "half_width", "mass", "steps"):
+        assert np.array_equal(getattr(fresh.track, name), getattr(kept.track, name), equal_nan=True), name

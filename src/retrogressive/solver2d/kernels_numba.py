@@ -91,7 +91,8 @@ def fill_ghosts(hp, mxp, myp, codes, inflow):
 # neighbours one more) has not changed since is "quiet": its update would repeat the last one exactly,
 # so it is skipped.  Each row keeps the interval [lo, hi) of its cells that must be updated (an empty
 # interval is lo = nx, hi = 0); the intervals come from those of the cells that changed or moved in the
-# previous stage.  The first stage of each call of :func:`advance` updates every cell, and so does every
+# previous stage.  The first stage of a call of :func:`advance` updates every cell, unless the call resumes
+# where the last one stopped (see "Quiet cells kept from one call to the next" below), and so does every
 # stage when a side is periodic or the ACTIVE_SET slot of the parameters is 0.  Faces and face speeds of
 # quiet cells keep their stored values (the largest speed of each face row is cached for the CFL step).
 QUIET_RADIUS = 3
@@ -630,6 +631,111 @@ def skips_quiet_cells(params, codes):
     return params.shape[0] > ACTIVE_SET and params[ACTIVE_SET] != 0.0 and not periodic
 
 
+# --- Quiet cells kept from one call to the next --------------------------------------------------
+# simulate2d calls :func:`advance` once per callback stop (the default point failure: 350 calls for 815
+# steps), so a first stage that updated every cell in each call would defeat most of the skip.  Instead a
+# call resumes where the last one stopped when the work arrays still hold what that call left and nothing
+# the steps read has changed since: the memo (an int64 work array of MEMO_SLOTS) records, at every return
+# but a blow-up, that the work arrays are valid, with the bits of the parameters, the boundary codes and the
+# inflow table of that call; and the state must equal, bit for bit, what the last call left in the padded
+# arrays (its :func:`_store` wrote them into the state, so anything else means someone edited the state:
+# a callback, the viscous step, a caller starting again from another state).  Then the call skips
+# :func:`_load` and :func:`all_active`: the padded state, its cell variables, the first-stage arrays, the
+# hold flags, the stored fluxes and face speeds, the cached row speeds and the intervals are exactly those
+# the next step of the last call would have found, had it gone on (each return only copies the padded state
+# out; the memo's inputs are those the steps read besides the state, and ``moved``, ``out`` and t are
+# written or read only as they would be within one call), so every stage that follows is the one the call
+# would have made, and the invariants below hold as they do within a call.  A new t_stop only caps the next
+# step's dt, as it does the last step of any call.  Otherwise (the first call with these work arrays, a
+# blow-up, an inflow side shut, a state edited, other parameters; or no skip: a periodic side or ACTIVE_SET
+# 0) the call starts afresh as before.  The comparisons read the state and its padded copy once (less than
+# the copy and the cell variables of :func:`_load` they spare), and compare bits, so that -0.0 against 0.0
+# or a NaN count as a change.  Parameter vectors longer than the memo holds (MEMO_SLOTS - MEMO_HEAD, an own
+# law with hundreds of values) are never resumed.
+MEMO_SLOTS = 256
+MEMO_HEAD = 26
+"""Memo slots before the parameters: valid flag, parameter count, the 4 codes, the 20 inflow values."""
+
+
+@nb.njit(inline="always", **_JIT)
+def _bits(x):
+    return np.float64(x).view(np.int64)
+
+
+@nb.njit(**_JIT)
+def same_inputs(memo, params, codes, inflow):
+    """Whether ``memo`` is valid and holds these parameters, codes and inflow table, bit for bit."""
+    n = params.shape[0]
+    if memo[0] != 1 or memo[1] != n or MEMO_HEAD + n > memo.shape[0] or inflow.size != 20:
+        return False
+    for s in range(4):
+        if memo[2 + s] != codes[s]:
+            return False
+    for s in range(4):
+        for c in range(5):
+            if memo[6 + 5 * s + c] != _bits(inflow[s, c]):
+                return False
+    for k in range(n):
+        if memo[MEMO_HEAD + k] != _bits(params[k]):
+            return False
+    return True
+
+
+@nb.njit(**_JIT)
+def remember(memo, params, codes, inflow):
+    """Mark the work arrays valid for these parameters, codes and inflow table (if the memo holds them)."""
+    n = params.shape[0]
+    memo[0] = 0
+    if MEMO_HEAD + n > memo.shape[0] or inflow.size != 20:
+        return
+    memo[1] = n
+    for s in range(4):
+        memo[2 + s] = codes[s]
+    for s in range(4):
+        for c in range(5):
+            memo[6 + 5 * s + c] = _bits(inflow[s, c])
+    for k in range(n):
+        memo[MEMO_HEAD + k] = _bits(params[k])
+    memo[0] = 1
+
+
+@nb.njit(inline="always", **_JIT)
+def row_differs(h, mx, my, hp, mxp, myp, j):
+    """1 if row j of the state differs from its padded copy in any bit, else 0 (vectorised: integer ORs)."""
+    r = j + 2
+    n = h.shape[1]
+    a0, b0 = h[j].view(np.int64), hp[r, 2:2 + n].view(np.int64)
+    a1, b1 = mx[j].view(np.int64), mxp[r, 2:2 + n].view(np.int64)
+    a2, b2 = my[j].view(np.int64), myp[r, 2:2 + n].view(np.int64)
+    d = np.int64(0)
+    for i in range(n):
+        d |= (a0[i] ^ b0[i]) | (a1[i] ^ b1[i]) | (a2[i] ^ b2[i])
+    return 1 if d != 0 else 0
+
+
+@nb.njit(**_JIT)
+def _state_changed(h, mx, my, hp, mxp, myp):
+    """Whether the state differs from the padded arrays' cells (rows in order, stopping at the first change)."""
+    for j in range(h.shape[0]):
+        if row_differs(h, mx, my, hp, mxp, myp, j):
+            return True
+    return False
+
+
+def will_resume(h, mx, my, work: tuple, params, codes, inflow) -> bool:
+    """Whether a call of :func:`advance` with these arguments would resume where the last call with ``work``
+    stopped (for tests and benchmarks)."""
+    hp, mxp, myp = work[0], work[1], work[2]
+    return bool(skips_quiet_cells(params, codes) and same_inputs(work[MEMO_INDEX], params, codes, inflow)
+                and not _state_changed(h, mx, my, hp, mxp, myp))
+
+
+def forget_quiet_cells(work: tuple) -> None:
+    """Make the next call of :func:`advance` with these work arrays start afresh (every cell updated in its first
+    stage, as before the memo): for tests and benchmarks that need the behaviour of a fresh call."""
+    work[MEMO_INDEX][0] = 0
+
+
 # --- The two stages of a step, without copies ---------------------------------------------------
 # The state lives in the padded arrays (hp, mxp, myp) for the whole call of :func:`advance`: copied in at the
 # start (:func:`_load`) and out at every return (:func:`_store`), not once per stage.  The first stage reads it
@@ -651,18 +757,24 @@ def skips_quiet_cells(params, codes):
 
 
 @nb.njit(inline="always", **_JIT)
-def heun_steps(load, stage, store, state, work, out, t, t_stop, max_steps, params, codes, inflow):
-    """The SSP-RK2 steps of :func:`advance`, with the passes ``load``, ``stage`` and ``store`` given: this
-    module's (one core) or :mod:`.kernels_numba_parallel`'s; ``state`` = (h, mx, my, moved), ``work`` the
-    work arrays of :func:`advance` in order (see "The two stages of a step, without copies" above)."""
+def heun_steps(load, stage, store, changed, state, work, out, t, t_stop, max_steps, params, codes, inflow):
+    """The SSP-RK2 steps of :func:`advance`, with the passes ``load``, ``stage``, ``store`` and the state
+    comparison ``changed`` given: this module's (one core) or :mod:`.kernels_numba_parallel`'s; ``state`` =
+    (h, mx, my, moved), ``work`` the work arrays of :func:`advance` in order (see "Quiet cells kept from one call
+    to the next" and "The two stages of a step, without copies" above)."""
     h, mx, my, moved = state
-    (hp, mxp, myp, up, vp, h1, mx1, my1, hold, fxh, fxm, fxn, fyh, fym, fyn, slopes, speed_x, speed_y, row_speed, spans,
-     stage_out) = work
+    (hp, mxp, myp, up, vp, h1, mx1, my1, hold, fxh, fxm, fxn, fyh, fym, fyn, slopes, speed_x, speed_y, row_speed, memo,
+     spans, stage_out) = work
     nx = h.shape[1]
     act, busy1, busy2 = spans[0], spans[1], spans[2]
     skip = skips_quiet_cells(params, codes)
-    all_active(act, nx)
-    load(hp, mxp, myp, h, mx, my, up, vp, params)
+    resume = skip and same_inputs(memo, params, codes, inflow)
+    if resume:
+        resume = not changed(h, mx, my, hp, mxp, myp)
+    memo[0] = 0  # invalid until this call returns (a blow-up leaves it so)
+    if not resume:
+        all_active(act, nx)
+        load(hp, mxp, myp, h, mx, my, up, vp, params)
     steps = 0
     # the stages' adaptive and average switches as runtime values, not the literals True and False: Numba would
     # compile the stage once for each literal (about a fifth more first compilation)
@@ -671,6 +783,8 @@ def heun_steps(load, stage, store, state, work, out, t, t_stop, max_steps, param
     while t < t_stop:
         if steps >= max_steps:
             store(h, mx, my, hp, mxp, myp)
+            if skip:
+                remember(memo, params, codes, inflow)
             return t, steps, 1
         dt, _ = stage(hp, mxp, myp, up, vp, h1, mx1, my1, mx1, my1, hold, fxh, fxm, fxn, fyh, fym, fyn, slopes,
                       speed_x, speed_y, row_speed, act, busy1, t_stop - t, first_stage, second_stage, moved, params,
@@ -690,24 +804,29 @@ def heun_steps(load, stage, store, state, work, out, t, t_stop, max_steps, param
             store(h, mx, my, hp, mxp, myp)
             return t, steps, 2
     store(h, mx, my, hp, mxp, myp)
+    if skip:
+        remember(memo, params, codes, inflow)
     return t, steps, 0
 
 
 @nb.njit(**_JIT)
 def advance(h, mx, my, moved, hp, mxp, myp, up, vp, h1, mx1, my1, hold, fxh, fxm, fxn, fyh, fym, fyn, slopes,
-            speed_x, speed_y, row_speed, spans, stage_out, out, t, t_stop, max_steps, params, codes, inflow):
+            speed_x, speed_y, row_speed, memo, spans, stage_out, out, t, t_stop, max_steps, params, codes, inflow):
     """Step from t to t_stop; see :func:`.kernels_numpy.advance` (``stage_out`` is a work array of 8,
-    ``spans`` (3, ny, 2) the intervals of the updated cells and of each stage's busy cells)."""
+    ``spans`` (3, ny, 2) the intervals of the updated cells and of each stage's busy cells, ``memo`` what lets
+    the next call resume: "Quiet cells kept from one call to the next" above)."""
     work = (hp, mxp, myp, up, vp, h1, mx1, my1, hold, fxh, fxm, fxn, fyh, fym, fyn, slopes, speed_x, speed_y,
-            row_speed, spans, stage_out)  # one argument: an inlined call takes at most 30
-    return heun_steps(_load, euler_stage, _store, (h, mx, my, moved), work, out, t, t_stop, max_steps, params, codes,
-                      inflow)
+            row_speed, memo, spans, stage_out)  # one argument: an inlined call takes at most 30
+    return heun_steps(_load, euler_stage, _store, _state_changed, (h, mx, my, moved), work, out, t, t_stop, max_steps,
+                      params, codes, inflow)
 
 
 def work_arrays(shape: tuple[int, int], *, parallel: bool = False) -> tuple:
     """The work arrays of :func:`advance` after (h, mx, my, moved): padded state and variables, padded first-stage
     results, hold flags, fluxes, slope rows (one set per block of rows for the parallel kernel), face
-    speeds, each face row's largest speed, the updated and busy intervals of each row, stage outflow."""
+    speeds, each face row's largest speed, the memo of the last call (see "Quiet cells kept from one call to the
+    next"), the updated and busy intervals of each row, stage outflow.  Fresh arrays make the first call start
+    afresh."""
     ny, nx = shape
     padded = [np.zeros((ny + 4, nx + 4)) for _ in range(5)]
     stage = [np.zeros((ny + 4, nx + 4)) for _ in range(3)]  # padded: the second stage's input
@@ -717,7 +836,12 @@ def work_arrays(shape: tuple[int, int], *, parallel: bool = False) -> tuple:
     slopes = np.zeros((parallel_blocks(ny), 3, 4, nx + 4) if parallel else (3, 4, nx + 4))
     speeds = (np.zeros((ny, nx + 1)), np.zeros((ny + 1, nx)), np.zeros((2, ny + 1)))
     spans = np.zeros((3, ny, 2), dtype=np.int64)
-    return (*padded, *stage, hold, *fx, *fy, slopes, *speeds, spans, np.zeros(8))
+    memo = np.zeros(MEMO_SLOTS, dtype=np.int64)
+    return (*padded, *stage, hold, *fx, *fy, slopes, *speeds, memo, spans, np.zeros(8))
+
+
+MEMO_INDEX = 19
+"""The memo's place in :func:`work_arrays`."""
 
 
 def parallel_blocks(rows: int) -> int:

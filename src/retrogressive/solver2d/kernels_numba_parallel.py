@@ -19,7 +19,7 @@ from ..solver.cell_physics import law_constants
 from ..solver.kernels_numpy import DX, EPS, G_COS, G_SIN, RECON, SCHEME
 from .kernels_numba import (
     _copy_row, boundary_faces, boundary_outflow, cell_row, cell_variables, fill_ghosts, heun_steps,
-    mass_busy_row, row_cell_variables, stage_theta, stage_time_step, x_sweep_row, y_sweep_rows,
+    mass_busy_row, row_cell_variables, row_differs, stage_theta, stage_time_step, x_sweep_row, y_sweep_rows,
 )
 from .kernels_numpy import DY, THREADS
 
@@ -139,12 +139,23 @@ def _store(h, mx, my, hp, mxp, myp):
         _copy_row(h[j], mx[j], my[j], hp[j + 2, 2:-2], mxp[j + 2, 2:-2], myp[j + 2, 2:-2])
 
 
+@nb.njit(**_JIT)
+def _state_changed(h, mx, my, hp, mxp, myp):
+    """Whether the state differs from the padded arrays' cells (:func:`.kernels_numba._state_changed`), rows in
+    parallel."""
+    rows = 0
+    for j in nb.prange(h.shape[0]):
+        rows += row_differs(h, mx, my, hp, mxp, myp, j)
+    return rows > 0
+
+
 @nb.njit(**_SERIAL)
 def advance(h, mx, my, moved, hp, mxp, myp, up, vp, h1, mx1, my1, hold, fxh, fxm, fxn, fyh, fym, fyn, slopes,
-            speed_x, speed_y, row_speed, spans, stage_out, out, t, t_stop, max_steps, params, codes, inflow):
-    """Step from t to t_stop; see :func:`.kernels_numba.advance`.  ``slopes`` is (blocks, 3, 4, nx + 4): the
-    slope rows of each block of rows (:func:`.kernels_numba.work_arrays`)."""
+            speed_x, speed_y, row_speed, memo, spans, stage_out, out, t, t_stop, max_steps, params, codes, inflow):
+    """Step from t to t_stop; see :func:`.kernels_numba.advance` (a call resumes where the last one stopped as
+    there).  ``slopes`` is (blocks, 3, 4, nx + 4): the slope rows of each block of rows
+    (:func:`.kernels_numba.work_arrays`)."""
     work = (hp, mxp, myp, up, vp, h1, mx1, my1, hold, fxh, fxm, fxn, fyh, fym, fyn, slopes, speed_x, speed_y,
-            row_speed, spans, stage_out)  # one argument: an inlined call takes at most 30
-    return heun_steps(_load, euler_stage, _store, (h, mx, my, moved), work, out, t, t_stop, max_steps, params, codes,
-                      inflow)
+            row_speed, memo, spans, stage_out)  # one argument: an inlined call takes at most 30
+    return heun_steps(_load, euler_stage, _store, _state_changed, (h, mx, my, moved), work, out, t, t_stop, max_steps,
+                      params, codes, inflow)

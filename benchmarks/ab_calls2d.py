@@ -1,0 +1,138 @@
+"""A/B of two checkouts on whole 2-D runs with callbacks (issue 22): the stepping time of ``simulate2d`` when it
+calls the kernel once per callback stop, and whether the two give the same result bit for bit.
+
+    python benchmarks/ab_calls2d.py --base /path/to/other/src [--rounds 5] [--cases point,channel]
+
+* **point**: the default run of ``retrogressive simulate2d`` (:func:`retrogressive.cases2d.run_point_case` of the
+  default :class:`~retrogressive.cases2d.PointFailureCase`: 240 × 120 cells to 0.35 s, its trackers every 1 ms, so
+  one call of the kernel per 1 ms; no output file);
+* **channel**: the levee channel of ``bench_step_rule.py`` (the same plane, a strip |y| < 5 mm of 1.2 h_start
+  flowing at its steady speed between static 1 mm levees, to 0.1 s) with a centreline tracker every 1 ms.
+
+Each round runs every case once in this checkout and once in the other (each in a process of its own that stays up,
+so that both packages can be called ``retrogressive``), alternately, one process running at a time.  Printed per
+case: the median over rounds of the stepping wall time (``SimulationResult2D.wall_time``, compilation excluded) and
+of the CPU time of the whole run, their ratios (base / this), the steps and the kernel calls, and whether the two
+results (t, steps, h, u, v, moved, outflow) are equal byte for byte.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+
+CHILD = r"""
+import hashlib, json, math, sys, time
+import numpy as np
+
+def point():
+    from retrogressive.cases2d import PointFailureCase, run_point_case
+    r = run_point_case(PointFailureCase()).result
+    return r
+
+def channel():
+    from retrogressive.analysis.footprint import CentrelineTracker
+    from retrogressive.cases2d import PointFailureCase
+    from retrogressive.solver2d import Perturbation2D, simulate2d
+    case = PointFailureCase(t_end=0.1, perturbation=Perturbation2D(kind="none"))
+    problem = case.problem
+    law = problem.friction
+    h, _, _ = case.initial_state()
+    h_flow = 1.2 * float(law.h_start(problem.zeta))
+    t, mu1, mu2 = math.tan(problem.zeta), math.tan(law.zeta1), math.tan(law.zeta2)
+    froude = h_flow * law.beta * (t - mu1) / (law.L * (mu2 - t))
+    u0 = froude * math.sqrt(problem.g * math.cos(problem.zeta) * h_flow)
+    strip = np.abs(problem.grid.y)[:, None] < 5e-3 + 0 * problem.grid.x[None, :]
+    h = np.where(strip, h_flow, h)
+    track = CentrelineTracker(interval=1e-3, row=problem.grid.cells_y // 2)
+    return simulate2d(problem, h_init=h, u_init=np.where(strip, u0, 0.0), v_init=np.zeros_like(h), t_end=0.1,
+                      options=case.options, callbacks=[track])
+
+CASES = {"point": point, "channel": channel}
+from retrogressive.solver2d import stepper
+calls = [0]
+real = stepper.resolve_kernels_2d
+def counting(backend, law, params):
+    kernels, ran_on, params = real(backend, law, params)
+    class K:
+        @staticmethod
+        def advance(*args):
+            calls[0] += 1
+            return kernels.advance(*args)
+    return K, ran_on, params
+stepper.resolve_kernels_2d = counting
+for name in CASES:
+    CASES[name]()  # compile or load the kernels, touch the files
+print("ready", flush=True)
+for line in sys.stdin:
+    name = line.strip()
+    calls[0] = 0
+    cpu = time.process_time()
+    r = CASES[name]()
+    cpu = time.process_time() - cpu
+    digest = hashlib.sha256()
+    for a in (np.float64(r.t), np.int64(r.steps), r.h, r.u, r.v, r.moved, np.array(r.mass_out)):
+        digest.update(np.ascontiguousarray(a).tobytes())
+    print(json.dumps({"wall": r.wall_time, "cpu": cpu, "steps": r.steps, "calls": calls[0],
+                      "digest": digest.hexdigest()}), flush=True)
+"""
+
+
+def child(src: str) -> subprocess.Popen:
+    env = dict(os.environ, PYTHONPATH=src)
+    p = subprocess.Popen([sys.executable, "-c", CHILD], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
+                         env=env)
+    assert p.stdout.readline().strip() == "ready"
+    return p
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--base", required=True, help="the src folder of the other checkout")
+    ap.add_argument("--rounds", type=int, default=5)
+    ap.add_argument("--cases", default="point,channel")
+    args = ap.parse_args()
+    cases = [c for c in args.cases.split(",") if c]
+    this = str(HERE.parent / "src")
+    started = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
+    load = os.getloadavg()[0]
+    procs = {}
+    for name, src in (("base", args.base), ("this", this)):  # one at a time: each compiles or loads its kernels
+        procs[name] = child(src)
+    out = {c: {k: [] for k in procs} for c in cases}
+    for _ in range(args.rounds):
+        for c in cases:
+            for name, p in procs.items():
+                p.stdin.write(c + "\n")
+                p.stdin.flush()
+                out[c][name].append(json.loads(p.stdout.readline()))
+    for p in procs.values():
+        p.stdin.close()
+        p.wait()
+    print(f"# {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs, {started}, "
+          f"load {load:.2f} before / {os.getloadavg()[0]:.2f} after, {args.rounds} rounds")
+    for c in cases:
+        base, this_ = out[c]["base"], out[c]["this"]
+        med = {k: {q: statistics.median(r[q] for r in out[c][k]) for q in ("wall", "cpu")} for k in procs}
+        ratios = [b["wall"] / t["wall"] for b, t in zip(base, this_)]
+        same = {r["digest"] for r in base} == {r["digest"] for r in this_} and len({r["digest"] for r in base}) == 1
+        print(f"{c}: stepping {med['base']['wall']:.3f} s (base) / {med['this']['wall']:.3f} s (this) = "
+              f"{med['base']['wall'] / med['this']['wall']:.3f}x (per round {min(ratios):.3f}-{max(ratios):.3f}); "
+              f"whole-run CPU {med['base']['cpu']:.3f} / {med['this']['cpu']:.3f} s; steps {this_[0]['steps']} "
+              f"(base {base[0]['steps']}), kernel calls {this_[0]['calls']}; results equal byte for byte: {same}")
+        print("  per round wall (base, this):", " ".join(f"{b['wall']:.3f}/{t['wall']:.3f}"
+                                                   for b, t in zip(base, this_)))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
