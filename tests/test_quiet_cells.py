@@ -213,7 +213,8 @@ def _edit_the_inflow(call, state, codes, inflow, work, initial):
 
 
 @pytest.mark.parametrize("backend", list(KERNELS))
-@pytest.mark.parametrize("case, edit", [("point retrogressive", _edit_a_quiet_cell), ("inflow sides", _edit_the_inflow)],
+@pytest.mark.parametrize("case, edit",
+                         [("point retrogressive", _edit_a_quiet_cell), ("inflow sides", _edit_the_inflow)],
                          ids=["state", "inflow"])
 def test_a_call_after_an_edit_starts_afresh(case, edit, backend):
     """An edit of the state (even in a cell that no stage would update, even -0.0 for 0.0), a new inflow state and a

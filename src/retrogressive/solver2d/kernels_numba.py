@@ -598,7 +598,7 @@ def euler_stage(hp, mxp, myp, up, vp, h_out, mx_out, my_out, mx_t, my_t, hold, f
 @nb.njit(**_JIT)
 def _load(hp, mxp, myp, h, mx, my, up, vp, params):
     """The state into the padded arrays, and its cell variables into (up, vp) (every cell: the first stage of a
-    call updates every cell)."""
+    call that does not resume updates every cell)."""
     eps = params[EPS]
     recon = int(params[RECON])
     for j in range(h.shape[0]):
@@ -646,12 +646,15 @@ def skips_quiet_cells(params, codes):
 # out; the memo's inputs are those the steps read besides the state, and ``moved``, ``out`` and t are
 # written or read only as they would be within one call), so every stage that follows is the one the call
 # would have made, and the invariants below hold as they do within a call.  A new t_stop only caps the next
-# step's dt, as it does the last step of any call.  Otherwise (the first call with these work arrays, a
-# blow-up, an inflow side shut, a state edited, other parameters; or no skip: a periodic side or ACTIVE_SET
-# 0) the call starts afresh as before.  The comparisons read the state and its padded copy once (less than
-# the copy and the cell variables of :func:`_load` they spare), and compare bits, so that -0.0 against 0.0
-# or a NaN count as a change.  Parameter vectors longer than the memo holds (MEMO_SLOTS - MEMO_HEAD, an own
-# law with hundreds of values) are never resumed.
+# step's dt, as it does the last step of any call.  So a run in many calls makes the stages one uninterrupted
+# call taking the same steps would make; against calls that each start afresh it differs only where the skip
+# itself may (docs: a held cell whose driving force lies within a few ulp of its static threshold, which a fresh
+# first stage would test again at the new dt), and tests/test_quiet_cells.py finds them equal byte for byte.
+# Otherwise (the first call with these work arrays, a blow-up, an inflow side shut, a state edited, other
+# parameters; or no skip: a periodic side or ACTIVE_SET 0) the call starts afresh as before.  The comparisons
+# read the state and its padded copy once (less than the copy and the cell variables of :func:`_load` they
+# spare), and compare bits, so that -0.0 against 0.0 or a NaN count as a change.  Parameter vectors longer than
+# the memo holds (MEMO_SLOTS - MEMO_HEAD: an own law with hundreds of values) are never resumed.
 MEMO_SLOTS = 256
 MEMO_HEAD = 26
 """Memo slots before the parameters: valid flag, parameter count, the 4 codes, the 20 inflow values."""

@@ -257,7 +257,8 @@ def advance(h, mx, my, moved, hp, mxp, myp, h1, mx1, my1, hold, out, t, t_stop, 
     that carry momentum after each step; ``out`` (4) accumulates the mass out through each side.
 
     Returns ``(t, steps, status)``: 0 = reached t_stop, 1 = step budget used, 2 = non-finite or negative
-    state (the arrays then hold it)."""
+    state (the arrays then hold it).  Every call starts afresh: this twin updates every cell, so it has no quiet-cell
+    intervals to keep from one call to the next (the compiled kernels' memo, :mod:`.kernels_numba`)."""
     steps = 0
     while t < t_stop:
         if steps >= max_steps:
