@@ -2,6 +2,7 @@
 calls the kernel once per callback stop, and whether the two give the same result bit for bit.
 
     python benchmarks/ab_calls2d.py --base /path/to/other/src [--rounds 5] [--cases point,channel]
+    python benchmarks/ab_calls2d.py --base /path/to/other/src --backend numba-parallel   # two cores
 
 * **point**: the default run of ``retrogressive simulate2d`` (:func:`retrogressive.cases2d.run_point_case` of the
   default :class:`~retrogressive.cases2d.PointFailureCase`: 240 × 120 cells to 0.35 s, its trackers every 1 ms, so
@@ -34,10 +35,15 @@ CHILD = r"""
 import hashlib, json, math, sys, time
 import numpy as np
 
+BACKEND = {backend!r}
+
+def options(**extra):
+    from retrogressive.solver2d import default_options_2d
+    return default_options_2d(backend=BACKEND, **extra)
+
 def point():
     from retrogressive.cases2d import PointFailureCase, run_point_case
-    r = run_point_case(PointFailureCase()).result
-    return r
+    return run_point_case(PointFailureCase(options=options())).result
 
 def channel():
     from retrogressive.analysis.footprint import CentrelineTracker
@@ -55,9 +61,9 @@ def channel():
     h = np.where(strip, h_flow, h)
     track = CentrelineTracker(interval=1e-3, row=problem.grid.cells_y // 2)
     return simulate2d(problem, h_init=h, u_init=np.where(strip, u0, 0.0), v_init=np.zeros_like(h), t_end=0.1,
-                      options=case.options, callbacks=[track])
+                      options=options(), callbacks=[track])
 
-CASES = {"point": point, "channel": channel}
+CASES = {{"point": point, "channel": channel}}
 from retrogressive.solver2d import stepper
 calls = [0]
 real = stepper.resolve_kernels_2d
@@ -82,14 +88,14 @@ for line in sys.stdin:
     digest = hashlib.sha256()
     for a in (np.float64(r.t), np.int64(r.steps), r.h, r.u, r.v, r.moved, np.array(r.mass_out)):
         digest.update(np.ascontiguousarray(a).tobytes())
-    print(json.dumps({"wall": r.wall_time, "cpu": cpu, "steps": r.steps, "calls": calls[0],
-                      "digest": digest.hexdigest()}), flush=True)
+    print(json.dumps({{"wall": r.wall_time, "cpu": cpu, "steps": r.steps, "calls": calls[0],
+                      "digest": digest.hexdigest()}}), flush=True)
 """
 
 
-def child(src: str) -> subprocess.Popen:
+def child(src: str, backend: str) -> subprocess.Popen:
     env = dict(os.environ, PYTHONPATH=src)
-    p = subprocess.Popen([sys.executable, "-c", CHILD], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
+    p = subprocess.Popen([sys.executable, "-c", CHILD.format(backend=backend)], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
                          env=env)
     assert p.stdout.readline().strip() == "ready"
     return p
@@ -100,6 +106,8 @@ def main() -> int:
     ap.add_argument("--base", required=True, help="the src folder of the other checkout")
     ap.add_argument("--rounds", type=int, default=5)
     ap.add_argument("--cases", default="point,channel")
+    ap.add_argument("--backend", choices=["numba", "numba-parallel"], default="numba",
+                    help="the one-core kernel (the default) or the parallel one (all of Numba's threads)")
     args = ap.parse_args()
     cases = [c for c in args.cases.split(",") if c]
     this = str(HERE.parent / "src")
@@ -107,7 +115,7 @@ def main() -> int:
     load = os.getloadavg()[0]
     procs = {}
     for name, src in (("base", args.base), ("this", this)):  # one at a time: each compiles or loads its kernels
-        procs[name] = child(src)
+        procs[name] = child(src, args.backend)
     out = {c: {k: [] for k in procs} for c in cases}
     for _ in range(args.rounds):
         for c in cases:
@@ -119,7 +127,7 @@ def main() -> int:
         p.stdin.close()
         p.wait()
     print(f"# {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs, {started}, "
-          f"load {load:.2f} before / {os.getloadavg()[0]:.2f} after, {args.rounds} rounds")
+          f"load {load:.2f} before / {os.getloadavg()[0]:.2f} after, {args.rounds} rounds, {args.backend}")
     for c in cases:
         base, this_ = out[c]["base"], out[c]["this"]
         med = {k: {q: statistics.median(r[q] for r in out[c][k]) for q in ("wall", "cpu")} for k in procs}
