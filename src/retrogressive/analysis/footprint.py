@@ -56,6 +56,8 @@ class CentrelineTracker(Recorder):
     whole row is at rest.  Unlike ``front`` (momentum exactly non-zero), it does not count the momentum that a
     stopped cell keeps while it halves each step for ~1000 steps: the row is at rest here within a few tens of
     steps of the physical stop, whatever the grid (see :func:`centreline_rest`)."""
+    _extent: tuple | None = field(default=None, init=False, repr=False, compare=False)
+    """(mobilised cell count, upslope x, downslope x, half-width) of the footprint last measured."""
 
     def _take(self, sim) -> None:
         grid = sim.problem.grid
@@ -68,16 +70,21 @@ class CentrelineTracker(Recorder):
         speed = np.hypot(mx, my) / np.where(wet, h, 1.0)
         fast = wet & (speed > REST_SPEED)
         moved = sim.moved
-        columns = np.flatnonzero(moved.any(axis=0))
-        rows = np.flatnonzero(moved.any(axis=1))
+        count = int(np.count_nonzero(moved))
+        if self._extent is None or self._extent[0] != count:
+            # the footprint only grows (a cell that has moved stays marked), so an unchanged count is an
+            # unchanged footprint: its extent is measured again only when a cell joins it
+            columns = np.flatnonzero(moved.any(axis=0))
+            rows = np.flatnonzero(moved.any(axis=1))
+            self._extent = (count, float(x[columns[0]]) if columns.size else math.nan,
+                            float(x[columns[-1]]) if columns.size else math.nan,
+                            float(np.max(np.abs(y[rows] - y[j])) + 0.5 * grid.dy) if rows.size else 0.0)
+        _, upslope, downslope, half_width = self._extent
         first_moving, first_fast = int(moving.argmax()), int(fast.argmax())  # the first True; 0 when none
         # every value first, then the appends together: a Ctrl-C can then leave the lists at most one
         # sample apart, and snapshot() cuts them to a common length
         sample = (float(sim.t), float(x[first_moving]) if moving[first_moving] else math.nan,
-                  float(np.count_nonzero(moved)) * grid.dx * grid.dy,
-                  float(x[columns[0]]) if columns.size else math.nan,
-                  float(x[columns[-1]]) if columns.size else math.nan,
-                  float(np.max(np.abs(y[rows] - y[j])) + 0.5 * grid.dy) if rows.size else 0.0,
+                  float(count) * grid.dx * grid.dy, upslope, downslope, half_width,
                   float(sim.mass), int(sim.steps), float(x[first_fast]) if fast[first_fast] else math.nan)
         for series, value in zip(self._series(), sample):
             series.append(value)
