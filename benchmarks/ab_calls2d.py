@@ -47,21 +47,12 @@ def point():
 
 def channel():
     from retrogressive.analysis.footprint import CentrelineTracker
-    from retrogressive.cases2d import PointFailureCase
-    from retrogressive.solver2d import Perturbation2D, simulate2d
-    case = PointFailureCase(t_end=0.1, perturbation=Perturbation2D(kind="none"))
-    problem = case.problem
-    law = problem.friction
-    h, _, _ = case.initial_state()
-    h_flow = 1.2 * float(law.h_start(problem.zeta))
-    t, mu1, mu2 = math.tan(problem.zeta), math.tan(law.zeta1), math.tan(law.zeta2)
-    froude = h_flow * law.beta * (t - mu1) / (law.L * (mu2 - t))
-    u0 = froude * math.sqrt(problem.g * math.cos(problem.zeta) * h_flow)
-    strip = np.abs(problem.grid.y)[:, None] < 5e-3 + 0 * problem.grid.x[None, :]
-    h = np.where(strip, h_flow, h)
+    from retrogressive.solver2d import simulate2d
+    sys.path.insert(0, {here!r})
+    from bench_step_rule import channel_case  # the levee channel of that benchmark
+    problem, h, u, v, t_end = channel_case(0.1)
     track = CentrelineTracker(interval=1e-3, row=problem.grid.cells_y // 2)
-    return simulate2d(problem, h_init=h, u_init=np.where(strip, u0, 0.0), v_init=np.zeros_like(h), t_end=0.1,
-                      options=options(), callbacks=[track])
+    return simulate2d(problem, h_init=h, u_init=u, v_init=v, t_end=t_end, options=options(), callbacks=[track])
 
 CASES = {{"point": point, "channel": channel}}
 from retrogressive.solver2d import stepper
@@ -95,7 +86,7 @@ for line in sys.stdin:
 
 def child(src: str, backend: str) -> subprocess.Popen:
     env = dict(os.environ, PYTHONPATH=src)
-    p = subprocess.Popen([sys.executable, "-c", CHILD.format(backend=backend)], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
+    p = subprocess.Popen([sys.executable, "-c", CHILD.format(backend=backend, here=str(HERE))], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
                          env=env)
     assert p.stdout.readline().strip() == "ready"
     return p
