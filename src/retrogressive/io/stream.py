@@ -9,8 +9,9 @@ the file into place; :meth:`FieldStream.discard` removes it.  A run that stops e
 onto the ``.partial.nc`` name instead, so an existing output is never touched.
 
 With ``background=True`` the snapshots are written, compressed and flushed by a thread of their own while the
-stepping goes on (the 2-D kernels release the GIL, and so does the netCDF library): the console script's
-``simulate2d`` spends about 0.15 s less on its default run.  The netCDF-C library is not thread-safe, so this is
+stepping goes on (the 2-D kernels release the GIL, and so does the netCDF library): in the console script's
+default ``simulate2d`` that takes the snapshots' writing (0.07 s, timed in process) and the compression otherwise
+done when the file is completed (0.085 s) off the stepping thread.  The netCDF-C library is not thread-safe, so this is
 only for a process where no other thread uses netCDF during the run; the stream's own calls never overlap (the
 thread is joined before the file is completed or discarded).
 """
