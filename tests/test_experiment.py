@@ -242,8 +242,10 @@ def test_cli_lambda():
     assert json.loads(out.stdout)["lambda"] == pytest.approx(2.45, rel=1e-9)
     out = cli(["lambda", "--surface-speed", "8.5cm/s", "--mean-speed", "0.032m/s"])
     assert "2.42" in out.stdout
-    err = cli(["lambda", "--surface-speed", "3", "--mean-speed", "3"], expect=2).stderr
-    assert err.startswith("error:") and "must be > 1" in err
+    # a plug flow (u_s = ū) is the limit lambda = 0, which `wave --lambda 0` accepts too
+    assert json.loads(cli(["lambda", "--surface-speed", "3", "--mean-speed", "3", "--json"]).stdout)["lambda"] == 0.0
+    err = cli(["lambda", "--surface-speed", "2.9", "--mean-speed", "3"], expect=2).stderr
+    assert err.startswith("error:") and "0.9666" in err and "outside [1, 500]" in err
 
 
 def test_cli_synthesize_writes_movie_and_scans(tmp_path):

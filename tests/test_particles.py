@@ -41,6 +41,13 @@ def test_lambda_from_paper_ratio():
     assert lambda_from_ratio(surface_to_mean_ratio(2.45)) == pytest.approx(2.45, rel=1e-12)
 
 
+def test_lambda_of_a_plug_flow_is_zero_and_below_it_is_refused():
+    assert lambda_from_ratio(1.0) == 0.0 and surface_to_mean_ratio(0.0) == 1.0  # the two ends of (4.2) meet
+    for bad in (0.999, float("nan"), -1.0):
+        with pytest.raises(DomainError, match=r"outside \[1, 500\]"):
+            lambda_from_ratio(bad)
+
+
 def test_surface_ratio_matches_profile():
     lam = DEFAULT_LAMBDA
     assert surface_to_mean_ratio(lam) == pytest.approx(lam * math.exp(lam) / (math.exp(lam) - 1.0), rel=1e-14)

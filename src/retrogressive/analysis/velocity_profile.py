@@ -43,11 +43,13 @@ def surface_velocity(u_mean: ArrayLike, lam: float = DEFAULT_LAMBDA) -> np.ndarr
 
 
 def lambda_from_ratio(ratio: float) -> float:
-    """Invert (4.2): λ from a measured u_s/ū (> 1; the paper's 2.7 gives λ ≈ 2.45)."""
-    if not (math.isfinite(ratio) and ratio > 1.0):
-        raise DomainError(f"u_s/u_mean = {ratio!r} must be > 1 for a profile increasing upwards")
+    """Invert (4.2): λ from a measured u_s/ū ≥ 1 (the paper's 2.7 gives λ ≈ 2.45; a plug flow, u_s = ū, gives
+    λ = 0, the limit (4.2) tends to and the λ that :func:`surface_to_mean_ratio` accepts)."""
+    if not (math.isfinite(ratio) and ratio >= 1.0):
+        raise DomainError(f"u_s/u_mean = {ratio!r} lies outside [1, {MAX_SPEED_RATIO:g}]: the profile (4.1) never has "
+                          f"a surface slower than its mean (1 is a plug flow, lambda = 0)")
     if ratio > MAX_SPEED_RATIO:
-        raise DomainError(f"u_s/u_mean = {ratio:.6g} lies outside (1, {MAX_SPEED_RATIO:g}]: no granular flow has a "
+        raise DomainError(f"u_s/u_mean = {ratio:.6g} lies outside [1, {MAX_SPEED_RATIO:g}]: no granular flow has a "
                           f"surface that much faster than its mean (lambda would exceed {MAX_SPEED_RATIO:g})")
     if ratio <= surface_to_mean_ratio(1e-8):  # an almost plug flow: the inverse of the series 1 + λ/2 used below 1e-8
         return 2.0 * (ratio - 1.0)  # (u_s/ū = 1 + 1e-11 failed with "f(a) and f(b) must have different signs")
