@@ -82,8 +82,9 @@ def test_check_folder_contents_accepts_own_files_and_refuses_links(tmp_path):
     elsewhere.mkdir()
     (tmp_path / "movies").unlink()
     os.symlink(elsewhere, tmp_path / "movies")  # would have sent the movies into another folder
-    with pytest.raises(OutputError, match="must be a folder"):
+    with pytest.raises(OutputError, match="is a symbolic link, and this command writes only into real folders"):
         check_folder_contents(tmp_path, folders=("movies",))
+    assert not any(elsewhere.iterdir())
 
 
 # =========================================================================== "1 mm" in two words, everywhere

@@ -199,7 +199,11 @@ def check_folder_contents(folder: str | os.PathLike, *, files: tuple[str, ...] =
     candidates = [folder / name for name in files]
     for sub in folders:
         path = folder / sub
-        if path.is_symlink() or (path.exists() and not path.is_dir()):
+        if path.is_symlink():  # writes stay inside the folder the user named: point that folder elsewhere instead
+            raise OutputError(f"{what} {str(folder)!r}: {str(path)!r} is a symbolic link, and this command writes only "
+                              f"into real folders inside {what}; remove the link, or give {what} the folder you "
+                              f"want the output in (it may itself be a link)")
+        if path.exists() and not path.is_dir():
             raise OutputError(f"{what} {str(folder)!r}: {str(path)!r} must be a folder (this command writes into "
                               f"it); remove it or choose another {what}")
         if path.is_dir():
