@@ -1,6 +1,7 @@
 """The compiled kernels agree with their plain-numpy twins to 1e-12."""
 
 import math
+import os
 from dataclasses import replace
 
 import numpy as np
@@ -88,20 +89,69 @@ def test_parallel_kernel_matches_numpy_twin(left, right, kappa, config):
     assert np.abs(a.u - b.u).max() <= 1e-12 * max(np.abs(a.u).max(), 1e-3)
 
 
-def test_kernel_cache_keys_name_the_cell_physics_version():
-    """Numba caches a kernel module keyed on its own file: each module that inlines cell_physics must
-    name the current CELL_PHYSICS_VERSION, so that a change there forces a touch (and a recompile) here."""
-    import pathlib
-    import re
-
+def test_every_cached_kernel_of_the_package_is_keyed_on_all_kernel_sources():
+    """Numba keys a cached function on its own file only; the package's kernels take a locator whose key also
+    covers every kernel sub-package (retrogressive.numba_cache.key_on_kernel_sources), and nothing else does."""
+    from retrogressive import numba_cache
+    from retrogressive.exact import radial, speed_map
     from retrogressive.solver import cell_physics
+    from retrogressive.solver import kernels_numba as k1
+    from retrogressive.solver import kernels_numba_parallel as p1
+    from retrogressive.solver2d import kernels_numba as k2
+    from retrogressive.solver2d import kernels_numba_parallel as p2
 
-    root = pathlib.Path(cell_physics.__file__).parents[1]
-    users = [p for p in root.rglob("*.py") if p.name != "cell_physics.py" and "cell_physics import" in p.read_text()]
-    assert len(users) >= 2
-    for path in users:
-        stamps = re.findall(r"cell_physics version (\d+)", path.read_text())
-        assert stamps == [str(cell_physics.CELL_PHYSICS_VERSION)], f"{path} names cell_physics versions {stamps}"
+    kernels = [k1.advance, p1.advance, k2.advance, p2.advance, k2.x_sweep_row, cell_physics.face_flux,
+               speed_map._wave_speed_grid, speed_map._critical_froude_nb]
+    kernels += [getattr(radial, name) for name in dir(radial) if hasattr(getattr(radial, name), "_cache")]
+    for kernel in kernels:
+        locator = kernel._cache._impl._locator
+        assert getattr(locator, "keyed_on_kernel_sources", False), f"{kernel.py_func.__qualname__}: {locator!r}"
+        assert locator.get_source_stamp()[1] == numba_cache.kernel_sources_digest()
+    assert numba_cache._in_kernel_sources(numba_cache._PACKAGE / "friction" / "compiled.py")
+    assert not numba_cache._in_kernel_sources(numba_cache._PACKAGE / "cli" / "app.py")
+    assert not numba_cache._in_kernel_sources(numba_cache._PACKAGE / "numba_cache.py")
+
+
+_STALE_PROBE = """
+import sys
+from pathlib import Path
+from retrogressive import numba_cache
+numba_cache._PACKAGE = Path(sys.argv[1])  # a stand-in package: solver/a.py inlines solver/b.py
+numba_cache.kernel_sources_digest.cache_clear()
+if sys.argv[2] == "keyed":
+    numba_cache.key_on_kernel_sources()
+sys.path.insert(0, sys.argv[1])
+from solver.a import caller
+print(caller())
+"""
+
+
+@pytest.mark.parametrize("keyed", [True, False])
+def test_an_edit_of_an_inlined_file_alone_recompiles_the_kernels_that_inline_it(tmp_path, keyed):
+    """The trap itself, end to end: edit only the file a cached kernel inlines from, and a new process must see the
+    edit.  With Numba's own keys (``keyed`` False) it loads the stale machine code: the control run shows that the
+    probe can tell the two apart."""
+    import subprocess
+    import sys
+
+    solver = tmp_path / "pkg" / "solver"
+    solver.mkdir(parents=True)
+    (solver / "__init__.py").write_text("")
+    (solver / "a.py").write_text("import numba\nfrom .b import value\n\n\n@numba.njit(cache=True)\n"
+                                 "def caller():\n    return value()\n")
+    (solver / "b.py").write_text("import numba\n\n\n@numba.njit(inline='always')\ndef value():\n    return 1\n")
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache"), "PYTHONDONTWRITEBYTECODE": "1"}
+
+    def probe() -> str:
+        run = subprocess.run([sys.executable, "-c", _STALE_PROBE, str(tmp_path / "pkg"), "keyed" if keyed else "plain"],
+                             capture_output=True, text=True, env=env, timeout=300)
+        assert run.returncode == 0, run.stderr[-2000:]
+        return run.stdout.strip()
+
+    assert probe() == "1"
+    assert probe() == "1"  # from the cache
+    (solver / "b.py").write_text("import numba\n\n\n@numba.njit(inline='always')\ndef value():\n    return 2\n")
+    assert probe() == ("2" if keyed else "1")
 
 
 @pytest.mark.parametrize("scheme", [0, 1])

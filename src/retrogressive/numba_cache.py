@@ -1,6 +1,7 @@
-"""A writable home for Numba's on-disk cache of compiled kernels, or none: never a failure; the
-OpenMP wait policy of the parallel kernels (:func:`prefer_passive_openmp`); and Numba's start without
-its BLAS probe in the command line's processes (:func:`blas_probe_spared`).
+"""A writable home for Numba's on-disk cache of compiled kernels, or none: never a failure; cached kernels
+keyed on every kernel source they may depend on (:func:`key_on_kernel_sources`); the OpenMP wait policy of
+the parallel kernels (:func:`prefer_passive_openmp`); and Numba's start without its BLAS probe in the
+command line's processes (:func:`blas_probe_spared`).
 
 The kernels are compiled with ``cache=True``.  Numba stores the machine code beside the source
 (``__pycache__``) or in the user's cache folder (``~/.cache/numba``), and *refuses to define* a
@@ -13,11 +14,21 @@ runs once when the package is imported, before Numba is, and picks in order:
 2. ``retrogressive-numba-cache-UID`` in ``$TMPDIR``, ``/tmp`` or ``/var/tmp`` (via
    ``NUMBA_CACHE_DIR``), when it can be made and belongs to this user alone;
 3. no cache: the kernels compile in every process (a few seconds), with one warning.
+
+Numba keys a cached function on the SHA-256 of its own source file, but the machine code it stores holds
+every function the kernel inlines or calls from other files (:mod:`.solver.cell_physics`, the one-core 2-D
+row functions inlined into the parallel kernel, the slot numbers of the parameter vectors it freezes as
+constants).  Edit only those files, and a kernel module left untouched would load its stale machine code.
+:func:`key_on_kernel_sources`, which every kernel module calls before it defines a kernel, makes the key of
+each of the package's cached kernels cover the source of all its kernel sub-packages
+(:data:`KERNEL_SOURCES`): any edit there recompiles them all, and nothing else does.
 """
 
 from __future__ import annotations
 
 import contextlib
+import functools
+import hashlib
 import os
 import stat
 import sys
@@ -29,6 +40,9 @@ from pathlib import Path
 _PACKAGE = Path(__file__).parent
 _CACHED_SOURCES = ("solver", "solver2d", "exact")
 """Sub-packages holding ``cache=True`` kernels."""
+KERNEL_SOURCES = ("solver", "solver2d", "exact", "friction")
+"""Sub-packages whose source the compiled kernels may hold (the kernels, the per-cell physics, the parameter
+slots, the compiled friction laws): the key of every cached kernel of the package covers them all."""
 
 mode: str | None = None
 """What :func:`configure` chose: "default", the fallback folder, or "uncached"."""
@@ -108,6 +122,65 @@ def _disable_caching() -> None:
     from numba.core import dispatcher
 
     dispatcher.Dispatcher.enable_caching = lambda self: None  # type: ignore[method-assign]
+
+
+def _in_kernel_sources(path: str | os.PathLike) -> bool:
+    """True for a file of one of :data:`KERNEL_SOURCES` (not for the generated modules of laws of one's own,
+    which :mod:`.solver.law_cache` keys itself)."""
+    try:
+        parts = Path(path).resolve().relative_to(_PACKAGE.resolve()).parts
+    except (OSError, ValueError):
+        return False
+    return len(parts) >= 2 and parts[0] in KERNEL_SOURCES
+
+
+@functools.lru_cache(maxsize=1)
+def kernel_sources_digest() -> bytes:
+    """SHA-256 of the name and bytes of every ``.py`` file of :data:`KERNEL_SOURCES` (read once per process)."""
+    digest = hashlib.sha256()
+    for sub in KERNEL_SOURCES:
+        for path in sorted((_PACKAGE / sub).rglob("*.py")):
+            digest.update(path.relative_to(_PACKAGE).as_posix().encode() + b"\0")
+            digest.update(path.read_bytes() + b"\0")
+    return digest.digest()
+
+
+def key_on_kernel_sources() -> None:
+    """Key Numba's cache of the package's kernels on all of :data:`KERNEL_SOURCES` (module docstring).
+
+    Puts, in front of Numba's cache locators, subclasses of its three file-backed ones (a ``NUMBA_CACHE_DIR``,
+    the source tree's ``__pycache__``, the user's cache folder) that take only the package's kernel files and
+    add :func:`kernel_sources_digest` to the file's own stamp; the folders and file names are Numba's.  Must run
+    before the first ``cache=True`` function is defined (Numba picks the locator then); idempotent.  If Numba's
+    caching module lacks what this needs (another Numba version), Numba's own keys are kept."""
+    try:
+        from numba.core import caching
+
+        impl = caching.CacheImpl
+        bases = (caching.UserProvidedCacheLocator, caching.InTreeCacheLocator, caching.UserWideCacheLocator)
+        classes = list(impl._locator_classes)
+    except (ImportError, AttributeError):
+        return
+    if any(getattr(cls, "keyed_on_kernel_sources", False) for cls in classes):
+        return
+
+    def keyed(base):
+        class Locator(base):
+            keyed_on_kernel_sources = True
+
+            @classmethod
+            def from_function(cls, py_func, py_file):
+                if not _in_kernel_sources(py_file):
+                    return None
+                return super().from_function(py_func, py_file)
+
+            def get_source_stamp(self):
+                return super().get_source_stamp(), kernel_sources_digest()
+
+        Locator.__name__ = Locator.__qualname__ = f"KernelSources{base.__name__}"
+        return Locator
+
+    impl._locator_classes = [keyed(base) for base in bases if base in classes] + classes
 
 
 def prefer_passive_openmp() -> None:

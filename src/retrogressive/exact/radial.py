@@ -38,6 +38,9 @@ import numba as nb
 import numpy as np
 
 from ..errors import ConfigError
+from ..numba_cache import key_on_kernel_sources
+
+key_on_kernel_sources()  # before this module's first cache=True kernel (retrogressive.numba_cache)
 
 __all__ = ["RadialSolution", "RadialDamBreak", "solve_radial", "radial_dam_break", "RADIAL_BACKENDS"]
 

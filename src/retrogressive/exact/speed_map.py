@@ -24,8 +24,11 @@ from numpy.typing import ArrayLike
 
 from ..errors import DomainError
 from ..friction.hysteretic import HystereticFriction
+from ..numba_cache import key_on_kernel_sources
 from . import bounds
 from .travelling_wave import critical_froude, law_parameters, require_decreasing_intermediate
+
+key_on_kernel_sources()  # before this module's first cache=True kernel (retrogressive.numba_cache)
 
 __all__ = ["wave_speed_map", "BACKENDS"]
 

@@ -7,10 +7,8 @@ reverses motion and the static test are these functions.  Each is ``inline="alwa
 loops compile to the same machine code as if written out by hand.  The plain-numpy twins are in
 :mod:`.kernels_numpy` (1-D) and :mod:`retrogressive.solver2d.kernels_numpy` (2-D).
 
-Numba keys the on-disk cache of a module on that module's file only: a change here must be
-followed by a touch of every kernel module that inlines these functions (the test
-in tests/test_kernels.py checks that each such module names this
-file's version stamp, ``CELL_PHYSICS_VERSION``).
+The cached machine code of every kernel that inlines these functions is keyed on this file too
+(:func:`retrogressive.numba_cache.key_on_kernel_sources`), so a change here recompiles them.
 """
 
 from __future__ import annotations
@@ -19,12 +17,13 @@ import math
 
 import numba as nb
 
+from ..numba_cache import key_on_kernel_sources
 from .kernels_numpy import CLOSED, COULOMB, KT, LAW, NO_FRICTION, OUTFLOW, P0, PERIODIC, PRIMITIVE, RELEASE
+
+key_on_kernel_sources()  # before this module's first cache=True kernel (retrogressive.numba_cache)
 
 _JIT = dict(cache=True, nogil=True, error_model="numpy", boundscheck=False)
 SQRT2 = math.sqrt(2.0)
-CELL_PHYSICS_VERSION = 7
-"""Bump when any function below changes, and update the stamp in each kernel module (see above)."""
 
 
 @nb.njit(inline="always", **_JIT)

@@ -19,14 +19,16 @@ import math
 import numba as nb
 import numpy as np
 
+from ..numba_cache import key_on_kernel_sources
 from .cell_physics import (
     boundary_mass_flux, cell_momentum, cell_variable, face_flux, face_momentum, law_constants, limited_slope,
     wet_cell_variable, wet_face_flux,
 )
 from .kernels_numpy import CFL, CLOSED, DX, EPS, G_COS, G_SIN, INFLOW, OUTFLOW, RECON, SCHEME, THETA
 
+key_on_kernel_sources()  # before this module's first cache=True kernel (retrogressive.numba_cache)
+
 _JIT = dict(cache=True, nogil=True, error_model="numpy", boundscheck=False)
-# Inlines .cell_physics version 7 (Numba's cache is keyed on this file: bump with it).
 # Since issue 14 the ghosts take the stage time t (time-periodic inflow); the inflow vector has 10 slots.
 
 

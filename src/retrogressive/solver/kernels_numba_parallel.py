@@ -6,24 +6,22 @@ over the cores.  Threads cost a fork/join per pass (six per step), so this pays 
 grids; see docs/explanation/performance.md for the measured speed-up.  Select it with
 ``SolverOptions(backend="numba-parallel")``.
 
-Numba keys the on-disk cache of this module on this file alone, not on the inlined functions it
-imports from :mod:`.cell_physics` (this file inlines cell_physics version 7): when those change, change this file too, or its cached code
-goes stale (parameter layout: :mod:`.kernels_numpy`, with the release slot since 0.2 and the scheme and
-reconstruction slots of issue 10; since issue 14 the ghosts, from :mod:`.kernels_numba`, take the
-stage time t for a time-periodic inflow, and the inflow vector has 10 slots).
+Its cached machine code is keyed on the functions it inlines from :mod:`.cell_physics` and
+:mod:`.kernels_numba` too (:func:`retrogressive.numba_cache.key_on_kernel_sources`).
 """
 
 from __future__ import annotations
 
 import numba as nb
 
-from ..numba_cache import prefer_passive_openmp
+from ..numba_cache import key_on_kernel_sources, prefer_passive_openmp
 from .cell_physics import (
     boundary_mass_flux, cell_momentum, cell_variable, face_flux, face_momentum, law_constants, limited_slope,
 )
 from .kernels_numba import fill_ghosts
 from .kernels_numpy import CFL, DX, EPS, G_COS, G_SIN, RECON, SCHEME, THETA
 
+key_on_kernel_sources()  # before this module's first cache=True kernel (retrogressive.numba_cache)
 prefer_passive_openmp()  # before Numba starts its threads
 
 _SERIAL = dict(cache=True, nogil=True, error_model="numpy", boundscheck=False)

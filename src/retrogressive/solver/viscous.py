@@ -116,6 +116,9 @@ def thomas_numba(lower, diag, upper, rhs):
     if not _COMPILED_THOMAS:
         import numba as nb
 
+        from ..numba_cache import key_on_kernel_sources
+
+        key_on_kernel_sources()
         _COMPILED_THOMAS.append(nb.njit(cache=True)(thomas_numpy))
     return _COMPILED_THOMAS[0](lower, diag, upper, rhs)
 

@@ -1,7 +1,7 @@
 """Compiled (Numba, one core) 2-D kernels; twin of :mod:`.kernels_numpy`.
 
-The per-cell physics is inlined from :mod:`retrogressive.solver.cell_physics` (this file inlines
-cell_physics version 7; Numba keys its cache on this file, so bump the stamp with that module):
+The per-cell physics is inlined from :mod:`retrogressive.solver.cell_physics` (the cached machine
+code is keyed on that file too: :func:`retrogressive.numba_cache.key_on_kernel_sources`):
 the x and y sweeps call the same reconstruction and face flux as the 1-D kernels, the cell
 update calls the 2-D friction projection and static test.  Only the loops are here.
 
@@ -15,6 +15,7 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
+from ..numba_cache import key_on_kernel_sources
 from ..solver.cell_physics import (
     boundary_mass_flux, cell_momentum_2d, cell_variable, law_constants, limited_slope, reconstructed_face_flux,
     reconstructed_thickness, wet_cell_variable,
@@ -24,6 +25,8 @@ from ..solver.kernels_numpy import (
     SCHEME, THETA,
 )
 from .kernels_numpy import ACTIVE_SET, DY, LIMITER, STEP_RULE, SUPERBEE, SUPERBEE_THETA, X_MAX, X_MIN, Y_MAX, Y_MIN
+
+key_on_kernel_sources()  # before this module's first cache=True kernel (retrogressive.numba_cache)
 
 _JIT = dict(cache=True, nogil=True, error_model="numpy", boundscheck=False)
 

@@ -4,9 +4,9 @@ arithmetic, same quiet-cell skip.
 The sweeps split the rows into several blocks per thread, each with its own slope rows, so that they
 run exactly the serial per-row code; the cell passes run row by row.  Rows and blocks are dealt to the
 threads interleaved (:data:`INTERLEAVE`), so that a failure confined to a few rows still spreads over
-the threads.  Select it with ``backend="numba-parallel"``.  Numba keys the
-cache of this module on this file alone (this file inlines cell_physics version 7, and
-:mod:`.kernels_numba`'s row functions, with the superbee slopes): when those change, change this file too.
+the threads.  Select it with ``backend="numba-parallel"``.  Its cached machine code, which holds
+:mod:`.kernels_numba`'s row functions and the per-cell physics, is keyed on their files too
+(:func:`retrogressive.numba_cache.key_on_kernel_sources`).
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-from ..numba_cache import prefer_passive_openmp
+from ..numba_cache import key_on_kernel_sources, prefer_passive_openmp
 from ..solver.cell_physics import law_constants
 from ..solver.kernels_numpy import DX, EPS, G_COS, G_SIN, RECON, SCHEME
 from .kernels_numba import (
@@ -23,6 +23,7 @@ from .kernels_numba import (
 )
 from .kernels_numpy import DY, THREADS
 
+key_on_kernel_sources()  # before this module's first cache=True kernel (retrogressive.numba_cache)
 prefer_passive_openmp()  # before Numba starts its threads
 
 _SERIAL = dict(cache=True, nogil=True, error_model="numpy", boundscheck=False)

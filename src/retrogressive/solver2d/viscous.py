@@ -404,6 +404,9 @@ def family_rows_numba(*args):
     if not _COMPILED_ROWS:
         import numba as nb
 
+        from ..numba_cache import key_on_kernel_sources
+
+        key_on_kernel_sources()
         _COMPILED_ROWS.append(nb.njit(cache=True, nogil=True)(family_rows_loops))
     return _COMPILED_ROWS[0](*args)
 

@@ -1,0 +1,132 @@
+"""Would another SSP Runge–Kutta scheme reach PyClaw's accuracy on the radial dam break in less work (issue 22)?
+
+    python benchmarks/study_time_integrators2d.py [--sizes 100,200] [--limiter superbee] [--json out.json]
+
+The 2-D counterpart of ``study_time_integrators.py`` (a study, not a feature: ``simulate2d`` steps with SSP-RK2).
+Each scheme is written in Shu–Osher form as forward-Euler stages of the package's own 2-D stage, the numpy twin
+:func:`retrogressive.solver2d.kernels_numpy.euler_stage` (the compiled kernels' arithmetic, tested equal to it),
+with convex combinations between them, on PyClaw's radial dam break of ``bench_pyclaw_radial_dambreak.py``
+(h = 2 inside r = 0.5, 1 outside, g = 1, to t = 1.5; the default options but the limiter):
+
+* ``ssp(s,2)``, s = 2, 3, 4: s stages of Δt/(s − 1), SSP coefficient s − 1, so a step is s − 1 times the
+  forward-Euler step that positivity allows (``ssp(2,2)`` is Heun, the package's scheme);
+* ``ssp(3,3)`` (Shu & Osher 1988): third order, 3 stages of Δt, SSP coefficient 1;
+* ``heun, half step``: Heun at half the step (what the time error costs at all).
+
+Every Euler stage takes the package's step (the ``harmonic`` rule, Δt (a_x/Δx + a_y/Δy) = 1/2, from the
+first stage's speeds).  Printed per N: L1(h) against the radial reference (the benchmark's, Δr = 2.5e-4),
+steps, stages (one stage is one pass of the kernel over the grid: the cost) and the *cost at equal L1* over
+Heun's: stages × N² scaled to the N at which the scheme's L1 equals Heun's at that N, with L1 ∝ N^-r and r
+measured from Heun's two sizes, so the ratio is (stages / Heun's stages) × (L1 / Heun's L1)^(3/r).
+Deterministic: no clocks.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+import bench_pyclaw_radial_dambreak as R
+
+T_FINAL = 1.5
+"""The radial benchmark's default final time (the shocks still inside the domain)."""
+
+
+SCHEMES = [("ssp(2,2)", 1.0), ("ssp(3,2)", 1.0), ("ssp(4,2)", 1.0), ("ssp(3,3)", 1.0), ("heun, half step", 0.5)]
+"""(name, fraction of the package's Euler step each stage takes)."""
+
+
+def shu_osher(name: str) -> tuple[float, tuple[float, ...]]:
+    """(τ, c): stage i (1..s) is Y_i = c_i Y_0 + (1 − c_i) E(Y_(i−1)), E a forward-Euler stage of τ Δt, and the
+    step's result is Y_s.  SSP(s,2): τ = 1/(s − 1), c = (0, ..., 0, 1/s); SSP(3,3): τ = 1, c = (0, 3/4, 1/3)."""
+    if name == "ssp(3,3)":
+        return 1.0, (0.0, 0.75, 1.0 / 3.0)
+    s = 2 if name.startswith("heun") else int(name[4:-3])
+    return 1.0 / (s - 1), (0.0,) * (s - 1) + (1.0 / s,)
+
+
+def run(n: int, name: str, fraction: float, limiter: str | None, reference) -> dict:
+    """One run of the radial dam break at N × N with the scheme ``name``, each Euler stage ``fraction`` of the
+    package's step."""
+    from retrogressive.solver2d import default_options_2d
+    from retrogressive.solver2d import kernels_numpy as K
+    from retrogressive.solver2d.stepper import pack_params_2d
+
+    problem, h0 = R.ours_problem(n)
+    options = default_options_2d(backend="numpy", **({"limiter": limiter} if limiter else {}))
+    params = pack_params_2d(problem, options)
+    codes, inflow = problem.boundary_codes, problem.inflow_table
+    tau, c = shu_osher(name)
+    shape = (n + 4, n + 4)
+    hp, mxp, myp = np.zeros(shape), np.zeros(shape), np.zeros(shape)
+    hold = np.zeros((n, n), dtype=np.bool_)
+    u0 = np.stack([h0, np.zeros_like(h0), np.zeros_like(h0)])  # (h, mx, my) at the step's start
+    y = u0.copy()
+    e = np.empty_like(u0)
+    inner = (slice(2, n + 2), slice(2, n + 2))
+    t, t_stop, steps = 0.0, T_FINAL, 0
+    while t < t_stop:
+        euler = (t_stop - t) * tau  # the first stage caps it by the step rule (then scaled by ``fraction``)
+        for i, weight in enumerate(c):
+            hp[inner], mxp[inner], myp[inner] = y
+            if i == 0:
+                euler, _ = K.euler_stage(hp, mxp, myp, e[0], e[1], e[2], hold, euler / fraction, True, params,
+                                         codes, inflow)
+                euler *= fraction
+                if fraction != 1.0:  # redo the first stage at the shorter step
+                    hp[inner], mxp[inner], myp[inner] = y
+                    K.euler_stage(hp, mxp, myp, e[0], e[1], e[2], hold, euler, False, params, codes, inflow)
+            else:
+                K.euler_stage(hp, mxp, myp, e[0], e[1], e[2], hold, euler, False, params, codes, inflow)
+            y = weight * u0 + (1.0 - weight) * e if weight else e.copy()
+        u0 = y
+        dt = euler / tau
+        steps += 1
+        t = t_stop if dt >= t_stop - t else t + dt
+    h = u0[0]
+    ok = bool(np.all(np.isfinite(h)) and h.min() >= 0.0)
+    return {"name": name, "N": n, "l1_h": R.l1_error(h, reference) if ok else None, "steps": steps,
+            "stages": steps * len(c), "min_h": float(h.min())}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--sizes", default="100,200", help="N of the N x N grids, at least two (default 100,200)")
+    ap.add_argument("--limiter", choices=["minmod", "superbee"], default="superbee",
+                    help="the slope limiter (default superbee, the benchmark's better method)")
+    ap.add_argument("--json", type=Path, default=None, help="also write every record to this JSON file")
+    args = ap.parse_args(argv)
+    try:
+        sizes = [int(v) for v in args.sizes.split(",")]
+    except ValueError:
+        ap.error(f"--sizes {args.sizes!r} must be comma-separated integers")
+    if len(sizes) < 2 or min(sizes) < 20:
+        ap.error(f"--sizes {args.sizes!r}: give at least two sizes, each >= 20")
+    reference, _ = R.reference_solution(T_FINAL, R.reference_dr())
+    records = [run(n, name, fraction, args.limiter, reference) for n in sizes for name, fraction in SCHEMES]
+    heun = {r["N"]: r for r in records if r["name"] == "ssp(2,2)"}
+    r_heun = math.log(heun[sizes[0]]["l1_h"] / heun[sizes[-1]]["l1_h"]) / math.log(sizes[-1] / sizes[0])
+    print(f"radial dam break to t = {T_FINAL}, limiter {args.limiter}; Heun's L1 goes as N^-{r_heun:.3f}")
+    print("| scheme | N | L1(h) | steps | stages | L1 / Heun's | cost at equal L1 / Heun's |")
+    print("|---|---:|---:|---:|---:|---:|---:|")
+    for r in records:
+        h = heun[r["N"]]
+        if not r["l1_h"]:
+            print(f"| {r['name']} | {r['N']} | bad state (min h {r['min_h']:.3g}) | {r['steps']} | {r['stages']} | | |")
+            continue
+        r["cost_ratio"] = (r["stages"] / h["stages"]) * (r["l1_h"] / h["l1_h"]) ** (3.0 / r_heun)
+        print(f"| {r['name']} | {r['N']} | {r['l1_h']:.5e} | {r['steps']} | {r['stages']} | "
+              f"{r['l1_h'] / h['l1_h']:.4f} | {r['cost_ratio']:.3f} |")
+    if args.json:
+        args.json.write_text(json.dumps({"limiter": args.limiter, "l1_exponent": r_heun, "records": records},
+                                        indent=1) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
