@@ -50,7 +50,7 @@ def shu_osher(name: str) -> tuple[float, tuple[float, ...]]:
     return 1.0 / (s - 1), (0.0,) * (s - 1) + (1.0 / s,)
 
 
-def run(n: int, name: str, fraction: float, limiter: str | None, reference) -> dict:
+def run(n: int, name: str, fraction: float, limiter: str | None, reference, t_final: float = T_FINAL) -> dict:
     """One run of the radial dam break at N × N with the scheme ``name``, each Euler stage ``fraction`` of the
     package's step."""
     from retrogressive.solver2d import default_options_2d
@@ -69,7 +69,7 @@ def run(n: int, name: str, fraction: float, limiter: str | None, reference) -> d
     y = u0.copy()
     e = np.empty_like(u0)
     inner = (slice(2, n + 2), slice(2, n + 2))
-    t, t_stop, steps = 0.0, T_FINAL, 0
+    t, t_stop, steps = 0.0, t_final, 0
     while t < t_stop:
         euler = (t_stop - t) * tau  # the first stage caps it by the step rule (then scaled by ``fraction``)
         for i, weight in enumerate(c):
@@ -99,6 +99,9 @@ def main(argv=None) -> int:
     ap.add_argument("--sizes", default="100,200", help="N of the N x N grids, at least two (default 100,200)")
     ap.add_argument("--limiter", choices=["minmod", "superbee"], default="superbee",
                     help="the slope limiter (default superbee, the benchmark's better method)")
+    ap.add_argument("--t-final", type=float, default=T_FINAL, help=f"final time (default {T_FINAL}, the benchmark's)")
+    ap.add_argument("--reference-dr", type=float, default=None,
+                    help="Δr of the radial reference (default the benchmark's, 2.5e-4; coarser for a quick look)")
     ap.add_argument("--json", type=Path, default=None, help="also write every record to this JSON file")
     args = ap.parse_args(argv)
     try:
@@ -107,11 +110,17 @@ def main(argv=None) -> int:
         ap.error(f"--sizes {args.sizes!r} must be comma-separated integers")
     if len(sizes) < 2 or min(sizes) < 20:
         ap.error(f"--sizes {args.sizes!r}: give at least two sizes, each >= 20")
-    reference, _ = R.reference_solution(T_FINAL, R.reference_dr())
-    records = [run(n, name, fraction, args.limiter, reference) for n in sizes for name, fraction in SCHEMES]
+    if not 0.0 < args.t_final <= T_FINAL:
+        ap.error(f"--t-final {args.t_final!r} must lie in (0, {T_FINAL}] (later the shock leaves the domain)")
+    dr = R.reference_dr() if args.reference_dr is None else args.reference_dr
+    if not 0.0 < dr <= 0.01:
+        ap.error(f"--reference-dr {args.reference_dr!r} must lie in (0, 0.01]")
+    reference, _ = R.reference_solution(args.t_final, dr)
+    records = [run(n, name, fraction, args.limiter, reference, args.t_final) for n in sizes
+               for name, fraction in SCHEMES]
     heun = {r["N"]: r for r in records if r["name"] == "ssp(2,2)"}
     r_heun = math.log(heun[sizes[0]]["l1_h"] / heun[sizes[-1]]["l1_h"]) / math.log(sizes[-1] / sizes[0])
-    print(f"radial dam break to t = {T_FINAL}, limiter {args.limiter}; Heun's L1 goes as N^-{r_heun:.3f}")
+    print(f"radial dam break to t = {args.t_final} (reference Δr = {dr:g}), limiter {args.limiter}; Heun's L1 goes as N^-{r_heun:.3f}")
     print("| scheme | N | L1(h) | steps | stages | L1 / Heun's | cost at equal L1 / Heun's |")
     print("|---|---:|---:|---:|---:|---:|---:|")
     for r in records:
@@ -123,7 +132,7 @@ def main(argv=None) -> int:
         print(f"| {r['name']} | {r['N']} | {r['l1_h']:.5e} | {r['steps']} | {r['stages']} | "
               f"{r['l1_h'] / h['l1_h']:.4f} | {r['cost_ratio']:.3f} |")
     if args.json:
-        args.json.write_text(json.dumps({"limiter": args.limiter, "l1_exponent": r_heun, "records": records},
+        args.json.write_text(json.dumps({"limiter": args.limiter, "t_final": args.t_final, "reference_dr": dr, "l1_exponent": r_heun, "records": records},
                                         indent=1) + "\n")
     return 0
 

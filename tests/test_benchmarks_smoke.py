@@ -167,6 +167,28 @@ def test_study_time_integrators_runs(tmp_path):
                          capture_output=True, text=True, cwd=tmp_path, timeout=120)
     assert bad.returncode == 2 and "at least two sizes" in bad.stderr
 
+def test_study_time_integrators2d_runs_and_its_heun_is_the_packages(tmp_path):
+    out = tmp_path / "study2d.json"
+    proc = run_script([str(BENCH / "study_time_integrators2d.py"), "--sizes", "20,24", "--t-final", "0.3",
+                       "--reference-dr", "5e-3", "--json", str(out)], tmp_path)
+    data = json.loads(out.read_text())
+    records = data["records"]
+    heun = [r for r in records if r["name"] == "ssp(2,2)"]
+    assert [r["cost_ratio"] for r in heun] == [1.0, 1.0]
+    assert {r["name"]: r["stages"] // r["steps"] for r in records if r["N"] == 24} == {
+        "ssp(2,2)": 2, "ssp(3,2)": 3, "ssp(4,2)": 4, "ssp(3,3)": 3, "heun, half step": 2}
+    assert "| ssp(3,3) | 24 |" in proc.stdout
+    # the study's Shu–Osher Heun is the package's scheme: simulate2d (numpy) gives the same steps and L1, exactly
+    import bench_pyclaw_radial_dambreak as radial
+
+    reference, _ = radial.reference_solution(0.3, 5e-3)
+    ours = radial.ours_run(24, 0.3, "numpy", "superbee")
+    assert (ours["steps"], radial.l1_error(ours["h"], reference)) == (heun[1]["steps"], heun[1]["l1_h"])
+    bad = subprocess.run([sys.executable, str(BENCH / "study_time_integrators2d.py"), "--t-final", "3"],
+                         capture_output=True, text=True, cwd=tmp_path, timeout=120)
+    assert bad.returncode == 2 and "--t-final" in bad.stderr
+
+
 def test_bench_fig7_wave_speed_runs(tmp_path):
     out = tmp_path / "fig7.json"
     proc = run_script([str(BENCH / "bench_fig7_wave_speed.py"), "--cells", "250", "--repeats", "1",
