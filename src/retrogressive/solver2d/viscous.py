@@ -46,7 +46,8 @@ Time stepping: operator splitting, as in 1-D.  After each KT step of length Δt,
 it is solved matrix-free (scipy.sparse products with B and Bᵀ) by Jacobi-preconditioned conjugate
 gradients (:func:`conjugate_gradient`; relative residual 1e-14, starting from U*), with a sparse direct
 solve (:func:`scipy.sparse.linalg.spsolve`) if that does not converge.  The rows of B are assembled by a
-compiled loop (:func:`family_rows_numba`; its vectorised twin :func:`_family_rows_numpy`).  No cell
+compiled loop over the rows that the moving cells touch, straight into CSR arrays (:func:`system_csr_numba`);
+its vectorised twin :func:`_family_rows_numpy` gives the entries to scipy's COO → CSR conversion.  No cell
 moving: nothing is done at all (a static layer stays bit for bit and costs nothing).
 
 Statics, (3.8) in 2-D: a held cell that shares a face or corner with moving cells is released only when
@@ -160,7 +161,8 @@ class ViscousOperator2D:
     inflow: tuple[tuple[float, ...], ...]
     """(h, u, v[, first, end]) of each side (m, m/s; the gate's cells), used where the side is inflow."""
     compiled: bool = True
-    """Assemble the rows with :func:`family_rows_numba` (else its numpy twin :func:`_family_rows_numpy`)."""
+    """Assemble the rows with :func:`system_csr_numba` and multiply in the conjugate gradients with
+    :func:`normal_apply_numba` (else the numpy twin :func:`_family_rows_numpy` and scipy's products)."""
     form: str = "symmetric"
     """'symmetric': ∇·(K D); 'thin-film': ∇·(½K (D + tr(D) I)) (:data:`~retrogressive.solver.problem.VISCOUS_FORMS`)."""
     friction_coefficient: Callable | None = field(default=None, compare=False)
@@ -190,6 +192,7 @@ class ViscousOperator2D:
         object.__setattr__(self, "_pad", (kind, src, sign, data))
         object.__setattr__(self, "_rows", _row_families(ny, nx, self.codes, kind, src, sign, data, self.dx, self.dy,
                                                           self.form))
+        object.__setattr__(self, "_packed", None)  # the families as system_csr_numba takes them, on first use
 
     def system(self, h: np.ndarray, free: np.ndarray) -> ViscousSystem2D:
         """B, W, b for thickness ``h`` (frozen) with the cells ``free`` (bool, grid shape) as unknowns."""
@@ -201,24 +204,19 @@ class ViscousOperator2D:
         n_free = free_idx.size
         column = np.full(h.size, -1, dtype=np.int64)
         column[free_idx] = np.arange(n_free)
+        if self.compiled:
+            return self._system_compiled(h_flat, free_flat, held_flat, free_idx, column, held_col)
         parts = []
         offset = 0
         for fam in self._rows:
-            if self.compiled:
-                part = family_rows_numba(fam.src, fam.real, fam.sign, fam.data_h, fam.factor, fam.coef_u, fam.coef_v,
-                                         h_flat, free_flat, held_flat, column, n_free, self.eps, self.nu)
-            else:
-                part = _family_rows_numpy(fam, free_idx, h_flat, free_flat, held_flat, column, n_free, self.eps,
-                                          self.nu)
+            part = _family_rows_numpy(fam, free_idx, h_flat, free_flat, held_flat, column, n_free, self.eps, self.nu)
             rows, weight, fr, fc, fv, hr, hcell, hblock, hv = part
             if rows.size == 0:
                 continue
             parts.append((weight, fam.data_uv[rows], fr + offset, fc, fv, hr + offset, hcell, hblock, hv))
             offset += rows.size
         if offset == 0:
-            empty = sp.csr_matrix((0, 2 * n_free))
-            return ViscousSystem2D(free=free_idx, held=np.zeros(0, dtype=np.int64), b_free=empty,
-                                   b_held=sp.csr_matrix((0, 0)), weight=np.zeros(0), data=np.zeros(0))
+            return _empty_system(free_idx)
         cat = np.concatenate
         hcell = cat([p[6] for p in parts])
         held_idx = np.unique(hcell)
@@ -230,6 +228,29 @@ class ViscousOperator2D:
                                 held_col[hcell] + cat([p[7] for p in parts]) * n_held)), shape=(offset, 2 * n_held))
         return ViscousSystem2D(free=free_idx, held=held_idx, b_free=b_free, b_held=b_held,
                                weight=cat([p[0] for p in parts]), data=cat([p[1] for p in parts]))
+
+    def _system_compiled(self, h_flat, free_flat, held_flat, free_idx, column, held_col) -> ViscousSystem2D:
+        """:meth:`system` by :func:`system_csr_numba`: the CSR arrays of B built directly, in the order (rows of
+        each family in turn, columns sorted, repeated columns summed) of scipy's COO → CSR conversion that the
+        numpy twin uses (a test checks the arrays equal)."""
+        packed = self._packed
+        if packed is None:
+            packed = _pack_families(self._rows)
+            object.__setattr__(self, "_packed", packed)
+        n_free = free_idx.size
+        held_mark = np.zeros(h_flat.size, dtype=np.bool_)
+        (weight, data, f_ptr, f_idx, f_val, h_ptr, h_key, h_val) = system_csr_numba(
+            *packed, free_idx, h_flat, free_flat, held_flat, column, n_free, self.eps, self.nu, held_mark)
+        n_rows = weight.size
+        if n_rows == 0:
+            return _empty_system(free_idx)
+        held_idx = np.flatnonzero(held_mark)  # = np.unique of the held cells met, sorted
+        n_held = held_idx.size
+        held_col[held_idx] = np.arange(n_held)
+        block, cell = np.divmod(h_key, h_flat.size)
+        b_free = sp.csr_matrix((f_val, f_idx, f_ptr), shape=(n_rows, 2 * n_free))
+        b_held = sp.csr_matrix((h_val, held_col[cell] + block * n_held, h_ptr), shape=(n_rows, 2 * n_held))
+        return ViscousSystem2D(free=free_idx, held=held_idx, b_free=b_free, b_held=b_held, weight=weight, data=data)
 
     # ------------------------------------------------------------------ explicit force (tests, statics)
     def force(self, h: np.ndarray, u: np.ndarray, v: np.ndarray,
@@ -266,7 +287,7 @@ class ViscousOperator2D:
         if sysm.weight.size == 0:  # moving cells with no stress on any face: unchanged
             U = U_star
         else:
-            U = implicit_solve(sysm, np.concatenate((hf, hf)), U_star, dt)
+            U = implicit_solve(sysm, np.concatenate((hf, hf)), U_star, dt, compiled=self.compiled)
         u_new[idx], v_new[idx] = U[:n], U[n:]
         return u_new.reshape(h.shape), v_new.reshape(h.shape), sysm
 
@@ -312,7 +333,7 @@ class ViscousOperator2D:
 
 def _family_rows_numpy(fam: _Rows, free_idx, h_flat, free_flat, held_flat, column, n_free, eps, nu):
     """The rows of one family that hold a moving cell and touch no dry one (vectorised twin of
-    :func:`family_rows_loops`): (rows, weights, free entries (row, column, value), held entries
+    :func:`system_csr_loops`, one family): (rows, weights, free entries (row, column, value), held entries
     (row, cell, block, value)); columns are u then v of the moving cells, block 0 = u, 1 = v."""
     mark = np.zeros(fam.cells.shape[0] + 1, dtype=np.bool_)
     mark[fam.incidence[free_idx]] = True  # −1 marks the spare last slot
@@ -338,95 +359,246 @@ def _family_rows_numpy(fam: _Rows, free_idx, h_flat, free_flat, held_flat, colum
     return rows, weight, cat(fr), cat(fc), cat(fv), cat(hr), cat(hcell), cat(hblock), cat(hv)
 
 
-def family_rows_loops(src, real, sign, data_h, factor, coef_u, coef_v, h_flat, free_flat, held_flat, column, n_free,
-                      eps, nu):
-    """:func:`_family_rows_numpy` in loops over the family's rows (compiled as :func:`family_rows_numba`)."""
-    n_rows, m = src.shape
-    rows = np.empty(n_rows, dtype=np.int64)
-    weight = np.empty(n_rows)
-    cap = 2 * n_rows * m
-    fr = np.empty(cap, dtype=np.int64)
-    fc = np.empty(cap, dtype=np.int64)
-    fv = np.empty(cap)
-    hr = np.empty(cap, dtype=np.int64)
-    hcell = np.empty(cap, dtype=np.int64)
-    hblock = np.empty(cap, dtype=np.int64)
-    hv = np.empty(cap)
+def system_csr_loops(incidence, src, real, sign, data_h, factor, coef_u, coef_v, data_uv, free_idx, h_flat,
+                     free_flat, held_flat, column, n_free, eps, nu, held_mark):
+    """The rows of B (all families, each a tuple over them) that hold a moving cell and touch no dry one, as CSR
+    arrays, in one pass over the rows that the moving cells' ``incidence`` marks (compiled as
+    :func:`system_csr_numba`).
+
+    Returns (weights, b, indptr, indices and values of B on the moving cells, indptr, keys and values of B on
+    the held cells) and sets ``held_mark`` at each held cell met.  Each row's entries are its columns sorted and
+    a repeated column (a cell and its mirror) summed, as scipy's COO → CSR conversion of the numpy twin gives
+    them; the sums are exact in any order (the entries of a row and block are ±c for one c).  A held entry's key
+    is block × cells + cell (block 0 = u, 1 = v), which sorts as its column will.  The weight is
+    ν mean^{3/2} × factor, the mean summed slot by slot."""
+    n_families = len(src)
+    n_cells = h_flat.size
+    total_rows = 0
+    for f in range(n_families):
+        total_rows += src[f].shape[0]
+    weight = np.empty(total_rows)
+    data = np.empty(total_rows)
+    f_ptr = np.empty(total_rows + 1, dtype=np.int64)
+    h_ptr = np.empty(total_rows + 1, dtype=np.int64)
+    n_slots = 0
+    for f in range(n_families):
+        n_slots = max(n_slots, src[f].shape[1])
+    keys = np.empty(n_slots, dtype=np.int64)
+    vals = np.empty(n_slots)
+    hkeys = np.empty(n_slots, dtype=np.int64)
+    hvals = np.empty(n_slots)
+    # the entries: at most 2 m per marked row; count the marked rows first
+    marks = []
+    cap = 0
+    for f in range(n_families):
+        inc = incidence[f]
+        mark = np.zeros(src[f].shape[0], dtype=np.bool_)
+        for c in free_idx:
+            for k in range(inc.shape[1]):
+                r = inc[c, k]
+                if r >= 0:
+                    mark[r] = True
+        cap += 2 * src[f].shape[1] * int(mark.sum())
+        marks.append(mark)
+    f_idx = np.empty(cap, dtype=np.int64)
+    f_val = np.empty(cap)
+    h_key = np.empty(cap, dtype=np.int64)
+    h_val = np.empty(cap)
     n_active = 0
     n_f = 0
     n_h = 0
-    for r in range(n_rows):
-        touches_free = False
-        wet = True
-        total = 0.0
-        for s in range(m):
-            if real[r, s]:
-                hs = h_flat[src[r, s]]
-                if free_flat[src[r, s]]:
-                    touches_free = True
-            else:
-                hs = data_h[r, s]
-            if not hs > eps:
-                wet = False
-            total += hs
-        if not (touches_free and wet):
-            continue
-        mean = total / m
-        rows[n_active] = r
-        weight[n_active] = nu * mean * np.sqrt(mean) * factor[r]
-        for block in range(2):
+    f_ptr[0] = 0
+    h_ptr[0] = 0
+    for f in range(n_families):
+        fsrc, freal, fsign, fdata_h, ffactor, fcu, fcv, fdata_uv = (src[f], real[f], sign[f], data_h[f], factor[f],
+                                                                    coef_u[f], coef_v[f], data_uv[f])
+        mark = marks[f]
+        m = fsrc.shape[1]
+        for r in range(fsrc.shape[0]):
+            if not mark[r]:
+                continue
+            wet = True
+            total = 0.0
             for s in range(m):
-                coef = coef_u[s] if block == 0 else coef_v[s]
-                if coef == 0.0 or not real[r, s]:
-                    continue
-                cell = src[r, s]
-                if free_flat[cell]:
-                    fr[n_f] = n_active
-                    fc[n_f] = column[cell] + block * n_free
-                    fv[n_f] = coef * sign[r, s]
+                if freal[r, s]:
+                    hs = h_flat[fsrc[r, s]]
+                else:
+                    hs = fdata_h[r, s]
+                if not hs > eps:
+                    wet = False
+                total += hs
+            if not wet:
+                continue
+            mean = total / m
+            weight[n_active] = nu * mean * np.sqrt(mean) * ffactor[r]
+            data[n_active] = fdata_uv[r]
+            for block in range(2):
+                nk = 0
+                nh = 0
+                for s in range(m):
+                    coef = fcu[s] if block == 0 else fcv[s]
+                    if coef == 0.0 or not freal[r, s]:
+                        continue
+                    cell = fsrc[r, s]
+                    value = coef * fsign[r, s]
+                    if free_flat[cell]:
+                        key = column[cell] + block * n_free
+                        j = nk
+                        while j > 0 and keys[j - 1] > key:  # insertion sort (m <= 4)
+                            keys[j] = keys[j - 1]
+                            vals[j] = vals[j - 1]
+                            j -= 1
+                        keys[j] = key
+                        vals[j] = value
+                        nk += 1
+                    elif held_flat[cell]:
+                        held_mark[cell] = True
+                        key = block * n_cells + cell
+                        j = nh
+                        while j > 0 and hkeys[j - 1] > key:
+                            hkeys[j] = hkeys[j - 1]
+                            hvals[j] = hvals[j - 1]
+                            j -= 1
+                        hkeys[j] = key
+                        hvals[j] = value
+                        nh += 1
+                i = 0
+                while i < nk:
+                    key = keys[i]
+                    x = vals[i]
+                    i += 1
+                    while i < nk and keys[i] == key:
+                        x += vals[i]
+                        i += 1
+                    f_idx[n_f] = key
+                    f_val[n_f] = x
                     n_f += 1
-                elif held_flat[cell]:
-                    hr[n_h] = n_active
-                    hcell[n_h] = cell
-                    hblock[n_h] = block
-                    hv[n_h] = coef * sign[r, s]
+                i = 0
+                while i < nh:
+                    key = hkeys[i]
+                    x = hvals[i]
+                    i += 1
+                    while i < nh and hkeys[i] == key:
+                        x += hvals[i]
+                        i += 1
+                    h_key[n_h] = key
+                    h_val[n_h] = x
                     n_h += 1
-        n_active += 1
-    return (rows[:n_active], weight[:n_active], fr[:n_f], fc[:n_f], fv[:n_f], hr[:n_h], hcell[:n_h], hblock[:n_h],
-            hv[:n_h])
+            n_active += 1
+            f_ptr[n_active] = n_f
+            h_ptr[n_active] = n_h
+    return (weight[:n_active], data[:n_active], f_ptr[:n_active + 1], f_idx[:n_f], f_val[:n_f], h_ptr[:n_active + 1],
+            h_key[:n_h], h_val[:n_h])
 
 
-_COMPILED_ROWS = []
+_COMPILED = {}
 
 
-def family_rows_numba(*args):
-    """:func:`family_rows_loops` compiled with Numba (``cache=True``)."""
-    if not _COMPILED_ROWS:
+def _compiled(name, function):
+    """``function`` compiled with Numba (``cache=True``, keyed on the kernels' sources), once."""
+    if name not in _COMPILED:
         import numba as nb
 
         from ..numba_cache import key_on_kernel_sources
 
         key_on_kernel_sources()
-        _COMPILED_ROWS.append(nb.njit(cache=True, nogil=True)(family_rows_loops))
-    return _COMPILED_ROWS[0](*args)
+        _COMPILED[name] = nb.njit(cache=True, nogil=True)(function)
+    return _COMPILED[name]
 
 
-def implicit_solve(sysm: ViscousSystem2D, mass: np.ndarray, U_star: np.ndarray, dt: float) -> np.ndarray:
-    """(H + Δt BᵀWB) U = H U* − Δt BᵀW b by Jacobi-preconditioned CG (:func:`conjugate_gradient`), matrix-free."""
+def system_csr_numba(*args):
+    """:func:`system_csr_loops` compiled with Numba (``cache=True``)."""
+    return _compiled("system_csr", system_csr_loops)(*args)
+
+
+def _pack_families(families) -> tuple:
+    """The fields of the row families as :func:`system_csr_loops` takes them: one tuple per field."""
+    def field(name, dtype):
+        return tuple(np.ascontiguousarray(getattr(fam, name), dtype=dtype) for fam in families)
+
+    return (field("incidence", np.int64), field("src", np.int64), field("real", np.bool_), field("sign", np.float64),
+            field("data_h", np.float64), field("factor", np.float64), field("coef_u", np.float64),
+            field("coef_v", np.float64), field("data_uv", np.float64))
+
+
+def _empty_system(free_idx) -> ViscousSystem2D:
+    """No row holds a moving cell (or every such row touches a dry cell)."""
+    return ViscousSystem2D(free=free_idx, held=np.zeros(0, dtype=np.int64), b_free=sp.csr_matrix((0, 2 * free_idx.size)),
+                           b_held=sp.csr_matrix((0, 0)), weight=np.zeros(0), data=np.zeros(0))
+
+
+def implicit_solve(sysm: ViscousSystem2D, mass: np.ndarray, U_star: np.ndarray, dt: float,
+                   compiled: bool = False) -> np.ndarray:
+    """(H + Δt BᵀWB) U = H U* − Δt BᵀW b by Jacobi-preconditioned CG (:func:`conjugate_gradient`), matrix-free.
+
+    ``compiled``: the Jacobi diagonal and the products with B and Bᵀ by :func:`normal_diagonal_numba` and
+    :func:`normal_apply_numba`, which do the arithmetic of the scipy (and numpy) calls here in their order
+    (a test checks them equal bit for bit), without their per-call costs."""
     B, BT = sysm.b_free, sysm.b_free.T  # csr and its csc transpose: both multiply without a conversion
     dtw = dt * sysm.weight
-    coo = B.tocoo()
-    diag = mass + np.bincount(coo.col, weights=dtw[coo.row] * coo.data ** 2, minlength=mass.size)
     rhs = mass * U_star - BT @ (dtw * sysm.data)
+    if compiled:
+        ptr, idx, val = B.indptr, B.indices, B.data
+        diag = normal_diagonal_numba(ptr, idx, val, dtw, mass)
+        row = np.empty(B.shape[0])
+        col = np.empty(B.shape[1])
 
-    def apply(x):
-        return mass * x + BT @ (dtw * (B @ x))
+        def apply(x):
+            return normal_apply_numba(ptr, idx, val, dtw, mass, x, row, col)
+    else:
+        coo = B.tocoo()
+        diag = mass + np.bincount(coo.col, weights=dtw[coo.row] * coo.data ** 2, minlength=mass.size)
+
+        def apply(x):
+            return mass * x + BT @ (dtw * (B @ x))
 
     U, iterations = conjugate_gradient(apply, rhs, U_star, 1.0 / diag, CG_RTOL, CG_MAX_ITERATIONS)
     if iterations < 0:  # not converged (not seen in practice): a sparse direct solve
         M = (sp.diags(mass) + BT @ sp.diags(dtw) @ B).tocsc()
         U = spla.spsolve(M, rhs)
     return U
+
+
+def normal_diagonal_loops(ptr, idx, val, dtw, mass):
+    """diag(H + Δt BᵀWB) = mass + Σ_rows Δt w B², summed over B's entries in CSR order as ``np.bincount`` does
+    (compiled as :func:`normal_diagonal_numba`)."""
+    acc = np.zeros(mass.size)
+    for r in range(ptr.size - 1):
+        for k in range(ptr[r], ptr[r + 1]):
+            acc[idx[k]] += dtw[r] * (val[k] * val[k])
+    out = np.empty(mass.size)
+    for i in range(mass.size):
+        out[i] = mass[i] + acc[i]
+    return out
+
+
+def normal_apply_loops(ptr, idx, val, dtw, mass, x, row, col):
+    """mass x + Bᵀ(Δt w (B x)) with scipy's csr_matvec and csc_matvec loops (sums from 0 in entry order) and
+    numpy's elementwise roundings; ``row``, ``col`` are work arrays (compiled as :func:`normal_apply_numba`)."""
+    for r in range(ptr.size - 1):
+        total = 0.0
+        for k in range(ptr[r], ptr[r + 1]):
+            total += val[k] * x[idx[k]]
+        row[r] = dtw[r] * total
+    col[:] = 0.0
+    for r in range(ptr.size - 1):
+        s = row[r]
+        for k in range(ptr[r], ptr[r + 1]):
+            col[idx[k]] += val[k] * s
+    out = np.empty(x.size)
+    for i in range(x.size):
+        out[i] = mass[i] * x[i] + col[i]
+    return out
+
+
+def normal_diagonal_numba(*args):
+    """:func:`normal_diagonal_loops` compiled with Numba (``cache=True``)."""
+    return _compiled("normal_diagonal", normal_diagonal_loops)(*args)
+
+
+def normal_apply_numba(*args):
+    """:func:`normal_apply_loops` compiled with Numba (``cache=True``)."""
+    return _compiled("normal_apply", normal_apply_loops)(*args)
 
 
 def _dot(a, b):
