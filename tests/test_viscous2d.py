@@ -401,6 +401,64 @@ def test_compiled_assembly_matches_the_numpy_twin(sides, form):
     np.testing.assert_allclose(va, vb, rtol=0, atol=1e-15)
 
 
+@pytest.mark.parametrize("shape, sides, form", [((17, 12), s, "symmetric") for s in list(SIDE_SETS) + ["inflow"]]
+                         + [((17, 12), "chute", "thin-film"), ((17, 12), "inflow", "thin-film"),
+                            ((1, 5), "periodic", "symmetric"), ((1, 5), "periodic", "thin-film"),
+                            ((6, 1), "periodic", "thin-film")])
+def test_the_directly_built_csr_is_scipys_construction_and_the_old_weights_bit_for_bit(shape, sides, form):
+    """The compiled assembly writes B's CSR arrays itself (no COO → CSR sort, no np.unique): they equal scipy's
+    conversion of the numpy twin's entries (data, indices, indptr, dtypes), and its weights equal the old
+    compiled loop's arithmetic (ν mean^{3/2} × factor, the mean summed slot by slot), bit for bit."""
+    from retrogressive.solver2d.viscous import _family_rows_numpy
+
+    nx, ny = shape
+    h, u, v, moving = _mixed_state(max(nx, 14), max(ny, 11), seed=3)
+    h, moving = h[:ny, :nx], moving[:ny, :nx]
+    moving[0, 0] = h[0, 0] > 0
+    codes = SIDE_SETS.get(sides, (INFLOW, OUTFLOW, CLOSED, INFLOW))
+    inflow = ((1.1e-3, 0.1, 0.02), (0, 0, 0), (0, 0, 0), (0.9e-3, 0.05, -0.03))
+    compiled = _operator(nx, ny, codes, inflow=inflow, form=form)
+    twin = _operator(nx, ny, codes, inflow=inflow, compiled=False, form=form)
+    a, b = compiled.system(h, moving), twin.system(h, moving)
+    assert a.weight.size > 0
+    assert np.array_equal(a.free, b.free) and np.array_equal(a.held, b.held)
+    for mine, scipys in ((a.b_free, b.b_free), (a.b_held, b.b_held)):
+        assert mine.shape == scipys.shape and scipys.has_canonical_format
+        for name in ("data", "indices", "indptr"):
+            x, y = getattr(mine, name), getattr(scipys, name)
+            assert x.dtype == y.dtype and np.array_equal(x, y), name
+    assert np.array_equal(a.data, b.data)
+    h_flat, free_flat = h.ravel(), moving.ravel()
+    held_flat = ~free_flat & (h_flat > twin.eps)
+    free_idx = np.flatnonzero(free_flat)
+    column = np.full(h.size, -1)
+    column[free_idx] = np.arange(free_idx.size)
+    weights = []
+    for fam in twin._rows:  # the old compiled loop's weights, in plain Python floats
+        rows = _family_rows_numpy(fam, free_idx, h_flat, free_flat, held_flat, column, free_idx.size, twin.eps,
+                                  twin.nu)[0]
+        for r in rows:
+            total = 0.0
+            for s in range(fam.src.shape[1]):
+                total += float(h_flat[fam.src[r, s]] if fam.real[r, s] else fam.data_h[r, s])
+            mean = total / fam.src.shape[1]
+            weights.append(twin.nu * mean * math.sqrt(mean) * float(fam.factor[r]))
+    assert np.array_equal(a.weight, np.array(weights))
+
+
+def test_the_compiled_jacobi_diagonal_is_the_bincount_one_bit_for_bit():
+    from retrogressive.solver2d.viscous import normal_diagonal_numba
+
+    h, u, v, moving = _mixed_state(17, 12, seed=7)
+    sysm = _operator(17, 12, SIDE_SETS["closed"], form="thin-film").system(h, moving)
+    mass = np.concatenate((h.ravel()[sysm.free],) * 2)
+    dtw = 3e-3 * sysm.weight
+    coo = sysm.b_free.tocoo()
+    expected = mass + np.bincount(coo.col, weights=dtw[coo.row] * coo.data ** 2, minlength=mass.size)
+    B = sysm.b_free
+    assert np.array_equal(normal_diagonal_numba(B.indptr, B.indices, B.data, dtw, mass), expected)
+
+
 def test_a_law_of_ones_own_gets_its_own_static_friction_in_the_static_test():
     """Its kernel slots are empty (μ = 0 there): the static test must use the law's own μ_start, else every
     held cell next to a moving one would be released and the whole layer would fail."""

@@ -161,8 +161,8 @@ class ViscousOperator2D:
     inflow: tuple[tuple[float, ...], ...]
     """(h, u, v[, first, end]) of each side (m, m/s; the gate's cells), used where the side is inflow."""
     compiled: bool = True
-    """Assemble the rows with :func:`system_csr_numba` and multiply in the conjugate gradients with
-    :func:`normal_apply_numba` (else the numpy twin :func:`_family_rows_numpy` and scipy's products)."""
+    """Assemble the rows with :func:`system_csr_numba` and the Jacobi diagonal with :func:`normal_diagonal_numba`
+    (else the numpy twin :func:`_family_rows_numpy` with scipy's COO → CSR conversion, and ``np.bincount``)."""
     form: str = "symmetric"
     """'symmetric': ∇·(K D); 'thin-film': ∇·(½K (D + tr(D) I)) (:data:`~retrogressive.solver.problem.VISCOUS_FORMS`)."""
     friction_coefficient: Callable | None = field(default=None, compare=False)
@@ -206,6 +206,11 @@ class ViscousOperator2D:
         column[free_idx] = np.arange(n_free)
         if self.compiled:
             return self._system_compiled(h_flat, free_flat, held_flat, free_idx, column, held_col)
+        return self._system_twin(h_flat, free_flat, held_flat, free_idx, column, held_col)
+
+    def _system_twin(self, h_flat, free_flat, held_flat, free_idx, column, held_col) -> ViscousSystem2D:
+        """:meth:`system` by the numpy twin :func:`_family_rows_numpy` and scipy's COO → CSR conversion."""
+        n_free = free_idx.size
         parts = []
         offset = 0
         for fam in self._rows:
@@ -233,6 +238,8 @@ class ViscousOperator2D:
         """:meth:`system` by :func:`system_csr_numba`: the CSR arrays of B built directly, in the order (rows of
         each family in turn, columns sorted, repeated columns summed) of scipy's COO → CSR conversion that the
         numpy twin uses (a test checks the arrays equal)."""
+        if 2 * sum(fam.src.size for fam in self._rows) >= 2 ** 31 - 1:  # int32 indices would overflow (scipy: int64)
+            return self._system_twin(h_flat, free_flat, held_flat, free_idx, column, held_col)
         packed = self._packed
         if packed is None:
             packed = _pack_families(self._rows)
@@ -369,7 +376,8 @@ def system_csr_loops(incidence, src, real, sign, data_h, factor, coef_u, coef_v,
     the held cells) and sets ``held_mark`` at each held cell met.  Each row's entries are its columns sorted and
     a repeated column (a cell and its mirror) summed, as scipy's COO → CSR conversion of the numpy twin gives
     them; the sums are exact in any order (the entries of a row and block are ±c for one c).  A held entry's key
-    is block × cells + cell (block 0 = u, 1 = v), which sorts as its column will.  The weight is
+    is block × cells + cell (block 0 = u, 1 = v), which sorts as its column will.  Index arrays are int32, as
+    scipy makes them (the caller checks that they fit).  The weight is
     ν mean^{3/2} × factor, the mean summed slot by slot."""
     n_families = len(src)
     n_cells = h_flat.size
@@ -378,8 +386,8 @@ def system_csr_loops(incidence, src, real, sign, data_h, factor, coef_u, coef_v,
         total_rows += src[f].shape[0]
     weight = np.empty(total_rows)
     data = np.empty(total_rows)
-    f_ptr = np.empty(total_rows + 1, dtype=np.int64)
-    h_ptr = np.empty(total_rows + 1, dtype=np.int64)
+    f_ptr = np.empty(total_rows + 1, dtype=np.int32)
+    h_ptr = np.empty(total_rows + 1, dtype=np.int32)
     n_slots = 0
     for f in range(n_families):
         n_slots = max(n_slots, src[f].shape[1])
@@ -400,7 +408,7 @@ def system_csr_loops(incidence, src, real, sign, data_h, factor, coef_u, coef_v,
                     mark[r] = True
         cap += 2 * src[f].shape[1] * int(mark.sum())
         marks.append(mark)
-    f_idx = np.empty(cap, dtype=np.int64)
+    f_idx = np.empty(cap, dtype=np.int32)
     f_val = np.empty(cap)
     h_key = np.empty(cap, dtype=np.int64)
     h_val = np.empty(cap)
@@ -531,26 +539,19 @@ def implicit_solve(sysm: ViscousSystem2D, mass: np.ndarray, U_star: np.ndarray, 
                    compiled: bool = False) -> np.ndarray:
     """(H + Δt BᵀWB) U = H U* − Δt BᵀW b by Jacobi-preconditioned CG (:func:`conjugate_gradient`), matrix-free.
 
-    ``compiled``: the Jacobi diagonal and the products with B and Bᵀ by :func:`normal_diagonal_numba` and
-    :func:`normal_apply_numba`, which do the arithmetic of the scipy (and numpy) calls here in their order
-    (a test checks them equal bit for bit), without their per-call costs."""
+    ``compiled``: the Jacobi diagonal by :func:`normal_diagonal_numba`, the sums of ``np.bincount`` in its order
+    (a test checks them equal bit for bit) without the COO copy of B."""
     B, BT = sysm.b_free, sysm.b_free.T  # csr and its csc transpose: both multiply without a conversion
     dtw = dt * sysm.weight
     rhs = mass * U_star - BT @ (dtw * sysm.data)
     if compiled:
-        ptr, idx, val = B.indptr, B.indices, B.data
-        diag = normal_diagonal_numba(ptr, idx, val, dtw, mass)
-        row = np.empty(B.shape[0])
-        col = np.empty(B.shape[1])
-
-        def apply(x):
-            return normal_apply_numba(ptr, idx, val, dtw, mass, x, row, col)
+        diag = normal_diagonal_numba(B.indptr, B.indices, B.data, dtw, mass)
     else:
         coo = B.tocoo()
         diag = mass + np.bincount(coo.col, weights=dtw[coo.row] * coo.data ** 2, minlength=mass.size)
 
-        def apply(x):
-            return mass * x + BT @ (dtw * (B @ x))
+    def apply(x):  # scipy's products: faster than a compiled loop doing the same sums (measured: 0.19 against 0.23 ms)
+        return mass * x + BT @ (dtw * (B @ x))
 
     U, iterations = conjugate_gradient(apply, rhs, U_star, 1.0 / diag, CG_RTOL, CG_MAX_ITERATIONS)
     if iterations < 0:  # not converged (not seen in practice): a sparse direct solve
@@ -572,33 +573,9 @@ def normal_diagonal_loops(ptr, idx, val, dtw, mass):
     return out
 
 
-def normal_apply_loops(ptr, idx, val, dtw, mass, x, row, col):
-    """mass x + Bᵀ(Δt w (B x)) with scipy's csr_matvec and csc_matvec loops (sums from 0 in entry order) and
-    numpy's elementwise roundings; ``row``, ``col`` are work arrays (compiled as :func:`normal_apply_numba`)."""
-    for r in range(ptr.size - 1):
-        total = 0.0
-        for k in range(ptr[r], ptr[r + 1]):
-            total += val[k] * x[idx[k]]
-        row[r] = dtw[r] * total
-    col[:] = 0.0
-    for r in range(ptr.size - 1):
-        s = row[r]
-        for k in range(ptr[r], ptr[r + 1]):
-            col[idx[k]] += val[k] * s
-    out = np.empty(x.size)
-    for i in range(x.size):
-        out[i] = mass[i] * x[i] + col[i]
-    return out
-
-
 def normal_diagonal_numba(*args):
     """:func:`normal_diagonal_loops` compiled with Numba (``cache=True``)."""
     return _compiled("normal_diagonal", normal_diagonal_loops)(*args)
-
-
-def normal_apply_numba(*args):
-    """:func:`normal_apply_loops` compiled with Numba (``cache=True``)."""
-    return _compiled("normal_apply", normal_apply_loops)(*args)
 
 
 def _dot(a, b):
