@@ -289,41 +289,52 @@ class ViscousOperator2D:
         idx = sysm.free
         n = idx.size
         u_new, v_new = np.zeros(h.size), np.zeros(h.size)
-        hf = h.ravel()[idx]
-        U_star = np.concatenate((u_star.ravel()[idx], v_star.ravel()[idx]))
-        if sysm.weight.size == 0:  # moving cells with no stress on any face: unchanged
-            U = U_star
-        else:
-            U = implicit_solve(sysm, np.concatenate((hf, hf)), U_star, dt, compiled=self.compiled)
+        U = self._solve_free(sysm, h.ravel()[idx], u_star.ravel()[idx], v_star.ravel()[idx], dt)
         u_new[idx], v_new[idx] = U[:n], U[n:]
         return u_new.reshape(h.shape), v_new.reshape(h.shape), sysm
 
+    def _solve_free(self, sysm: ViscousSystem2D, hf, uf, vf, dt: float) -> np.ndarray:
+        """(u, v) after Δt of the moving cells of ``sysm`` (thickness ``hf``, velocity (``uf``, ``vf``) before)."""
+        U_star = np.concatenate((uf, vf))
+        if sysm.weight.size == 0:  # moving cells with no stress on any face: unchanged
+            return U_star
+        return implicit_solve(sysm, np.concatenate((hf, hf)), U_star, dt, compiled=self.compiled)
+
     def step(self, h: np.ndarray, mx: np.ndarray, my: np.ndarray, dt: float, params: np.ndarray,
              codes: np.ndarray, inflow: np.ndarray) -> bool:
-        """One implicit viscous step of length Δt on (hu, hv) in place (h unchanged); False if no cell moves."""
+        """One implicit viscous step of length Δt on (hu, hv) in place (h unchanged); False if no cell moves.
+
+        The arithmetic is done on the moving cells only (their velocity mx/h, the new momentum h u), the
+        other cells keep their momentum but for the held cells that the static test releases."""
         moving = ((mx != 0.0) | (my != 0.0)) & (h > self.eps)
         if not moving.any():
             return False
-        safe = np.where(moving, h, 1.0)
-        u_star = np.where(moving, mx / safe, 0.0)
-        v_star = np.where(moving, my / safe, 0.0)
-        u_new, v_new, sysm = self.solve(h, u_star, v_star, moving, dt)
-        keep = moving & (u_new * u_star + v_new * v_star > 0.0)  # no reversal: a cell turning back stops
+        sysm = self.system(h, moving)
+        idx = sysm.free
+        hf = h.ravel()[idx]
+        u_star = mx.ravel()[idx] / hf
+        v_star = my.ravel()[idx] / hf
+        U = self._solve_free(sysm, hf, u_star, v_star, dt)
+        n = idx.size
+        u_new, v_new = U[:n], U[n:]
+        keep = u_new * u_star + v_new * v_star > 0.0  # no reversal: a cell turning back stops
         u_new = np.where(keep, u_new, 0.0)
         v_new = np.where(keep, v_new, 0.0)
-        mx_new = np.where(moving, h * u_new, mx)
-        my_new = np.where(moving, h * v_new, my)
+        mx_new, my_new = mx.copy(), my.copy()
         if sysm.held.size:
-            self._release_held(h, mx, my, u_new, v_new, sysm, dt, params, codes, inflow, mx_new, my_new)
+            self._release_held(h, mx, my, np.concatenate((u_new, v_new)), sysm, dt, params, codes, inflow,
+                               mx_new, my_new)
+        mx_new.reshape(-1)[idx] = hf * u_new
+        my_new.reshape(-1)[idx] = hf * v_new
         mx[:] = mx_new
         my[:] = my_new
         return True
 
-    def _release_held(self, h, mx, my, u_new, v_new, sysm, dt, params, codes, inflow, mx_new, my_new) -> None:
-        """2-D static test (3.8) with the viscous traction for the held cells of ``sysm`` (writes mx_new, my_new)."""
+    def _release_held(self, h, mx, my, U, sysm, dt, params, codes, inflow, mx_new, my_new) -> None:
+        """2-D static test (3.8) with the viscous traction for the held cells of ``sysm``, ``U`` the new (u, v) of
+        its moving cells (writes mx_new, my_new, contiguous copies of mx, my)."""
         idx = sysm.held
-        n, m = sysm.free.size, idx.size
-        U = np.concatenate((u_new.ravel()[sysm.free], v_new.ravel()[sysm.free]))
+        m = idx.size
         traction = -(sysm.b_held.T @ (sysm.weight * (sysm.b_free @ U + sysm.data)))
         drive_x, drive_y = driving_force(h, mx, my, idx, params, codes, inflow)
         total_x, total_y = drive_x + traction[:m], drive_y + traction[m:]
@@ -334,8 +345,8 @@ class ViscousOperator2D:
         release = size > resist
         if release.any():
             scale = dt * (1.0 - resist[release] / size[release])
-            mx_new.ravel()[idx[release]] = scale * total_x[release]
-            my_new.ravel()[idx[release]] = scale * total_y[release]
+            mx_new.reshape(-1)[idx[release]] = scale * total_x[release]
+            my_new.reshape(-1)[idx[release]] = scale * total_y[release]
 
 
 def _family_rows_numpy(fam: _Rows, free_idx, h_flat, free_flat, held_flat, column, n_free, eps, nu):
