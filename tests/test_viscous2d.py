@@ -16,7 +16,7 @@ import scipy.sparse.linalg as spla
 from retrogressive.errors import ConfigError, DomainError
 from retrogressive.friction import CoulombFriction, glass_ballotini_2019
 from retrogressive.solver import Grid, Problem, initial_layer, simulate
-from retrogressive.solver.kernels_numpy import CLOSED, G_COS, INFLOW, OUTFLOW, PERIODIC
+from retrogressive.solver.kernels_numpy import CLOSED, G_COS, G_SIN, INFLOW, OUTFLOW, PERIODIC
 from retrogressive.solver.viscous import viscous_coefficient
 from retrogressive.solver2d import (
     Grid2D, InflowState2D, Perturbation2D, Problem2D, default_options_2d, initial_layer_2d, simulate2d,
@@ -457,6 +457,38 @@ def test_the_compiled_jacobi_diagonal_is_the_bincount_one_bit_for_bit():
     expected = mass + np.bincount(coo.col, weights=dtw[coo.row] * coo.data ** 2, minlength=mass.size)
     B = sysm.b_free
     assert np.array_equal(normal_diagonal_numba(B.indptr, B.indices, B.data, dtw, mass), expected)
+
+
+@pytest.mark.parametrize("scheme, limiter", [("kt", "minmod"), ("central-upwind", "minmod"), ("central-upwind", "superbee")])
+def test_the_driving_force_of_both_directions_in_one_call_is_that_of_one_call_each(scheme, limiter):
+    """driving_force sweeps the x and y lines side by side in one call: the fluxes equal one call per direction
+    (the old arithmetic) bit for bit, on a rough state with wet, dry and inflow-side cells."""
+    from retrogressive.solver2d import kernels_numpy as k2
+
+    nx, ny = 13, 9
+    grid = Grid2D.rectangle(length=nx * 5e-4, width=ny * 5e-4, cells_x=nx, cells_y=ny)
+    problem = Problem2D(grid=grid, zeta=ZETA, friction=LAW)
+    params = pack_params_2d(problem, default_options_2d(viscous=True, scheme=scheme, limiter=limiter))
+    codes, inflow = problem.boundary_codes, problem.inflow_table
+    h, u, v, _ = _mixed_state(nx, ny, seed=11)
+    mx, my = h * u, h * v
+    cells = np.flatnonzero(h.ravel() > 0)
+    drive_x, drive_y = driving_force(h, mx, my, cells, params, codes, inflow)
+    hp, mxp, myp = (np.zeros((ny + 4, nx + 4)) for _ in range(3))
+    hp[2:-2, 2:-2], mxp[2:-2, 2:-2], myp[2:-2, 2:-2] = h, mx, my
+    k2.fill_ghosts(hp, mxp, myp, codes, inflow)
+    j, i = np.divmod(cells, nx)
+    line = np.arange(5)[:, None]
+    rx, cx = (j + 2)[None, :], i[None, :] + line
+    ry, cy = j[None, :] + line, (i + 2)[None, :]
+    _, fxm, fxn, _ = k2.sweep_fluxes(hp[rx, cx], mxp[rx, cx], myp[rx, cx], params)
+    _, fym, fyn, _ = k2.sweep_fluxes(hp[ry, cy], myp[ry, cy], mxp[ry, cy], params)
+    hj = h.ravel()[cells]
+    inv_dx, inv_dy = 1.0 / grid.dx, 1.0 / grid.dy  # the function multiplies by the inverses
+    expect_x = -(fxm[1] - fxm[0]) * inv_dx + params[G_SIN] * hj - (fyn[1] - fyn[0]) * inv_dy
+    expect_y = -(fxn[1] - fxn[0]) * inv_dx - (fym[1] - fym[0]) * inv_dy
+    assert np.array_equal(drive_x, expect_x) and np.array_equal(drive_y, expect_y)
+    assert np.any(drive_y != 0.0)
 
 
 def test_a_law_of_ones_own_gets_its_own_static_friction_in_the_static_test():

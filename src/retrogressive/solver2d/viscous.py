@@ -626,7 +626,7 @@ def conjugate_gradient(apply, rhs, x0, inv_diag, rtol, max_iterations):
 
 def driving_force(h, mx, my, cells, params, codes, inflow) -> tuple[np.ndarray, np.ndarray]:
     """Gravity and the KT flux divergences (m² s⁻²) of the numpy twin (:func:`.kernels_numpy.euler_stage`)
-    at the flat indices ``cells``, each from the 5-cell lines through it (one batched call per direction)."""
+    at the flat indices ``cells``, each from the 5-cell lines through it (one batched call for both directions)."""
     ny, nx = h.shape
     hp, mxp, myp = (np.zeros((ny + 4, nx + 4)) for _ in range(3))
     hp[2:ny + 2, 2:nx + 2], mxp[2:ny + 2, 2:nx + 2], myp[2:ny + 2, 2:nx + 2] = h, mx, my
@@ -635,8 +635,17 @@ def driving_force(h, mx, my, cells, params, codes, inflow) -> tuple[np.ndarray, 
     line = np.arange(5)[:, None]
     rows_x, cols_x = (j + 2)[None, :], i[None, :] + line  # (5, n) cells along x
     rows_y, cols_y = j[None, :] + line, (i + 2)[None, :]
-    _, fxm, fxn, _ = k2.sweep_fluxes(hp[rows_x, cols_x], mxp[rows_x, cols_x], myp[rows_x, cols_x], params)
-    _, fym, fyn, _ = k2.sweep_fluxes(hp[rows_y, cols_y], myp[rows_y, cols_y], mxp[rows_y, cols_y], params)
+    # both directions in one call (the lines side by side: each column's arithmetic is its own, so the fluxes
+    # are those of one call per direction bit for bit); x lines carry (mx, my), y lines (my, mx)
+    n = cells.size
+    lines = np.empty((3, 5, 2 * n))
+    lines[0, :, :n], lines[1, :, :n], lines[2, :, :n] = (hp[rows_x, cols_x], mxp[rows_x, cols_x],
+                                                         myp[rows_x, cols_x])
+    lines[0, :, n:], lines[1, :, n:], lines[2, :, n:] = (hp[rows_y, cols_y], myp[rows_y, cols_y],
+                                                         mxp[rows_y, cols_y])
+    _, f_normal, f_tangential, _ = k2.sweep_fluxes(lines[0], lines[1], lines[2], params)
+    fxm, fym = f_normal[:, :n], f_normal[:, n:]
+    fxn, fyn = f_tangential[:, :n], f_tangential[:, n:]
     inv_dx, inv_dy = 1.0 / params[k1.DX], 1.0 / params[k2.DY]
     hj = h.ravel()[cells]
     drive_x = -(fxm[1] - fxm[0]) * inv_dx + params[G_SIN] * hj - (fyn[1] - fyn[0]) * inv_dy
