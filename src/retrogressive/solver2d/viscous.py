@@ -180,7 +180,9 @@ class ViscousOperator2D:
                    friction_coefficient=None if compiled_kernel_spec(problem.friction) is not None
                    else friction_from_law(problem.friction))
         if operator.compiled:  # compile (or load) now, so that a run's stepping time excludes it
-            operator.system(np.ones(operator.shape), np.ones(operator.shape, dtype=np.bool_))
+            sysm = operator.system(np.ones(operator.shape), np.ones(operator.shape, dtype=np.bool_))
+            B = sysm.b_free
+            normal_diagonal_numba(B.indptr, B.indices, B.data, sysm.weight, np.ones(B.shape[1]))
         return operator
 
     # ------------------------------------------------------------------ static structure of the grid
