@@ -446,6 +446,28 @@ def test_the_directly_built_csr_is_scipys_construction_and_the_old_weights_bit_f
     assert np.array_equal(a.weight, np.array(weights))
 
 
+@pytest.mark.parametrize("sides", list(SIDE_SETS))
+def test_the_incidence_table_is_the_one_of_unique_pairs(sides):
+    """_incidence sorts one int64 key per (cell, row) pair (np.unique of the pairs with axis=0 took 50 ms a
+    family at 240 x 120): the same table."""
+    from retrogressive.solver2d.viscous import MIRROR, _incidence, _padded_map
+
+    nx, ny = 9, 7
+    op = _operator(nx, ny, SIDE_SETS[sides], form="thin-film")
+    kind, src, _, _ = _padded_map(ny, nx, SIDE_SETS[sides], np.asarray(NO_INFLOW, dtype=float))
+    for fam in op._rows:
+        rows = np.repeat(np.arange(fam.cells.shape[0]), fam.cells.shape[1])
+        flat = fam.cells.ravel()
+        real = kind[flat] <= MIRROR
+        pairs = np.unique(np.stack((src[flat][real], rows[real]), axis=1), axis=0)
+        count = np.bincount(pairs[:, 0], minlength=nx * ny)
+        table = np.full((nx * ny, max(int(count.max()), 1)), -1, dtype=np.int64)
+        start = np.concatenate(([0], np.cumsum(count)[:-1]))
+        table[pairs[:, 0], np.arange(pairs.shape[0]) - start[pairs[:, 0]]] = pairs[:, 1]
+        mine = _incidence(fam.cells, kind, src, nx * ny)
+        assert mine.dtype == table.dtype and np.array_equal(mine, table) and np.array_equal(fam.incidence, table)
+
+
 def test_the_compiled_jacobi_diagonal_is_the_bincount_one_bit_for_bit():
     from retrogressive.solver2d.viscous import normal_diagonal_numba
 

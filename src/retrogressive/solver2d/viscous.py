@@ -701,7 +701,9 @@ def _incidence(cells, kind, src, n_cells):
     rows = np.repeat(np.arange(cells.shape[0]), cells.shape[1])
     flat = cells.ravel()
     real = kind[flat] <= MIRROR
-    pairs = np.unique(np.stack((src[flat][real], rows[real]), axis=1), axis=0)
+    n_rows = max(cells.shape[0], 1)
+    key = np.unique(src[flat][real] * n_rows + rows[real])  # (cell, row) pairs in their lexicographic order
+    pairs = np.stack((key // n_rows, key % n_rows), axis=1)
     count = np.bincount(pairs[:, 0], minlength=n_cells)
     table = np.full((n_cells, max(int(count.max()) if count.size else 0, 1)), -1, dtype=np.int64)
     start = np.concatenate(([0], np.cumsum(count)[:-1]))
