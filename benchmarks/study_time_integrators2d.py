@@ -32,6 +32,7 @@ from pathlib import Path
 import numpy as np
 
 import bench_pyclaw_radial_dambreak as R
+from _bench2d import positive_int_list
 
 T_FINAL = 1.5
 """The radial benchmark's default final time (the shocks still inside the domain)."""
@@ -96,7 +97,7 @@ def run(n: int, name: str, fraction: float, limiter: str | None, reference, t_fi
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--sizes", default="100,200", help="N of the N x N grids, at least two (default 100,200)")
+    ap.add_argument("--sizes", type=positive_int_list, default=[100, 200], help="N of the N x N grids, at least two (default 100,200)")
     ap.add_argument("--limiter", choices=["minmod", "superbee"], default="superbee",
                     help="the slope limiter (default superbee, the benchmark's better method)")
     ap.add_argument("--t-final", type=float, default=T_FINAL, help=f"final time (default {T_FINAL}, the benchmark's)")
@@ -104,12 +105,9 @@ def main(argv=None) -> int:
                     help="Δr of the radial reference (default the benchmark's, 2.5e-4; coarser for a quick look)")
     ap.add_argument("--json", type=Path, default=None, help="also write every record to this JSON file")
     args = ap.parse_args(argv)
-    try:
-        sizes = [int(v) for v in args.sizes.split(",")]
-    except ValueError:
-        ap.error(f"--sizes {args.sizes!r} must be comma-separated integers")
+    sizes = args.sizes
     if len(sizes) < 2 or min(sizes) < 20:
-        ap.error(f"--sizes {args.sizes!r}: give at least two sizes, each >= 20")
+        ap.error(f"--sizes {','.join(map(str, sizes))}: give at least two sizes, each >= 20")
     if not 0.0 < args.t_final <= T_FINAL:
         ap.error(f"--t-final {args.t_final!r} must lie in (0, {T_FINAL}] (later the shock leaves the domain)")
     dr = R.reference_dr() if args.reference_dr is None else args.reference_dr
