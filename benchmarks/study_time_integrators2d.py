@@ -11,6 +11,8 @@ with convex combinations between them, on PyClaw's radial dam break of ``bench_p
 * ``ssp(s,2)``, s = 2, 3, 4: s stages of Δt/(s − 1), SSP coefficient s − 1, so a step is s − 1 times the
   forward-Euler step that positivity allows (``ssp(2,2)`` is Heun, the package's scheme);
 * ``ssp(3,3)`` (Shu & Osher 1988): third order, 3 stages of Δt, SSP coefficient 1;
+* ``ssp(4,3)`` (Spiteri & Ruuth 2002): third order, 4 stages of Δt/2, SSP coefficient 2: as many stages per unit
+  time as Heun;
 * ``heun, half step``: Heun at half the step (what the time error costs at all).
 
 Every Euler stage takes the package's step (the ``harmonic`` rule, Δt (a_x/Δx + a_y/Δy) = 1/2, from the
@@ -38,15 +40,18 @@ T_FINAL = 1.5
 """The radial benchmark's default final time (the shocks still inside the domain)."""
 
 
-SCHEMES = [("ssp(2,2)", 1.0), ("ssp(3,2)", 1.0), ("ssp(4,2)", 1.0), ("ssp(3,3)", 1.0), ("heun, half step", 0.5)]
+SCHEMES = [("ssp(2,2)", 1.0), ("ssp(3,2)", 1.0), ("ssp(4,2)", 1.0), ("ssp(3,3)", 1.0), ("ssp(4,3)", 1.0),
+           ("heun, half step", 0.5)]
 """(name, fraction of the package's Euler step each stage takes)."""
 
 
 def shu_osher(name: str) -> tuple[float, tuple[float, ...]]:
     """(τ, c): stage i (1..s) is Y_i = c_i Y_0 + (1 − c_i) E(Y_(i−1)), E a forward-Euler stage of τ Δt, and the
-    step's result is Y_s.  SSP(s,2): τ = 1/(s − 1), c = (0, ..., 0, 1/s); SSP(3,3): τ = 1, c = (0, 3/4, 1/3)."""
+    step's result is Y_s.  SSP(s,2): τ = 1/(s − 1), c = (0, ..., 0, 1/s); SSP(3,3): τ = 1, c = (0, 3/4, 1/3); SSP(4,3): τ = 1/2, c = (0, 0, 2/3, 0)."""
     if name == "ssp(3,3)":
         return 1.0, (0.0, 0.75, 1.0 / 3.0)
+    if name == "ssp(4,3)":
+        return 0.5, (0.0, 0.0, 2.0 / 3.0, 0.0)
     s = 2 if name.startswith("heun") else int(name[4:-3])
     return 1.0 / (s - 1), (0.0,) * (s - 1) + (1.0 / s,)
 

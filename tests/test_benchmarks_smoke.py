@@ -176,7 +176,7 @@ def test_study_time_integrators2d_runs_and_its_heun_is_the_packages(tmp_path):
     heun = [r for r in records if r["name"] == "ssp(2,2)"]
     assert [r["cost_ratio"] for r in heun] == [1.0, 1.0]
     assert {r["name"]: r["stages"] // r["steps"] for r in records if r["N"] == 24} == {
-        "ssp(2,2)": 2, "ssp(3,2)": 3, "ssp(4,2)": 4, "ssp(3,3)": 3, "heun, half step": 2}
+        "ssp(2,2)": 2, "ssp(3,2)": 3, "ssp(4,2)": 4, "ssp(3,3)": 3, "ssp(4,3)": 4, "heun, half step": 2}
     assert "| ssp(3,3) | 24 |" in proc.stdout
     # the study's Shu–Osher Heun is the package's scheme: simulate2d (numpy) gives the same steps and L1, exactly
     import bench_pyclaw_radial_dambreak as radial
