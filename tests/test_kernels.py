@@ -118,6 +118,7 @@ from pathlib import Path
 from retrogressive import numba_cache
 numba_cache._PACKAGE = Path(sys.argv[1])  # a stand-in package: solver/a.py inlines solver/b.py
 numba_cache.kernel_sources_digest.cache_clear()
+numba_cache._package_resolved.cache_clear()
 if sys.argv[2] == "keyed":
     numba_cache.key_on_kernel_sources()
 sys.path.insert(0, sys.argv[1])

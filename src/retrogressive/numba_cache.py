@@ -128,10 +128,15 @@ def _in_kernel_sources(path: str | os.PathLike) -> bool:
     """True for a file of one of :data:`KERNEL_SOURCES` (not for the generated modules of laws of one's own,
     which :mod:`.solver.law_cache` keys itself)."""
     try:
-        parts = Path(path).resolve().relative_to(_PACKAGE.resolve()).parts
+        parts = Path(path).resolve().relative_to(_package_resolved()).parts
     except (OSError, ValueError):
         return False
     return len(parts) >= 2 and parts[0] in KERNEL_SOURCES
+
+
+@functools.lru_cache(maxsize=None)
+def _package_resolved() -> Path:
+    return _PACKAGE.resolve()
 
 
 @functools.lru_cache(maxsize=1)
@@ -141,7 +146,10 @@ def kernel_sources_digest() -> bytes:
     for sub in KERNEL_SOURCES:
         for path in sorted((_PACKAGE / sub).rglob("*.py")):
             digest.update(path.relative_to(_PACKAGE).as_posix().encode() + b"\0")
-            digest.update(path.read_bytes() + b"\0")
+            try:
+                digest.update(path.read_bytes() + b"\0")
+            except OSError as exc:  # a file removed or made unreadable meanwhile: still a key, never a failure
+                digest.update(f"unreadable: {exc.errno}".encode() + b"\0")
     return digest.digest()
 
 
