@@ -73,6 +73,21 @@ def footer(meta: dict) -> None:
     print(f"# load at the end: {meta['uptime_at_end']}")
 
 
+def checkout_child(code: str, src: str, *, ready: bool = True) -> subprocess.Popen:
+    """A Python process running ``code`` against the package in the folder ``src`` (first on PYTHONPATH), with
+    pipes for its stdin and stdout (text): the A/B scripts start one per checkout and time them in turn.  With
+    ``ready``, returns once the child has printed the line "ready"."""
+    env = dict(os.environ, PYTHONPATH=src)
+    p = subprocess.Popen([sys.executable, "-c", code], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
+                         env=env)
+    if ready:
+        line = p.stdout.readline().strip()
+        if line != "ready":
+            p.kill()
+            raise RuntimeError(f"the child for {src} did not start: it printed {line!r}")
+    return p
+
+
 def positive_int_list(text: str) -> list[int]:
     try:
         values = [int(v) for v in text.split(",") if v.strip()]

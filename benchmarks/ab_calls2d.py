@@ -29,6 +29,8 @@ import sys
 import time
 from pathlib import Path
 
+from _bench2d import checkout_child
+
 HERE = Path(__file__).resolve().parent
 
 CHILD = r"""
@@ -85,11 +87,7 @@ for line in sys.stdin:
 
 
 def child(src: str, backend: str) -> subprocess.Popen:
-    env = dict(os.environ, PYTHONPATH=src)
-    p = subprocess.Popen([sys.executable, "-c", CHILD.format(backend=backend, here=str(HERE))], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
-                         env=env)
-    assert p.stdout.readline().strip() == "ready"
-    return p
+    return checkout_child(CHILD.format(backend=backend, here=str(HERE)), src)
 
 
 def main() -> int:

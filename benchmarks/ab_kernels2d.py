@@ -20,6 +20,8 @@ import sys
 import time
 from pathlib import Path
 
+from _bench2d import checkout_child
+
 HERE = Path(__file__).resolve().parent
 
 CHILD = r"""
@@ -36,10 +38,8 @@ for line in sys.stdin:
 
 
 def child(src: str, n: int, steps: int, rounds: int, backend: str = "numba") -> subprocess.Popen:
-    env = dict(os.environ, PYTHONPATH=src)
     code = CHILD.format(bench=str(HERE), n=n, steps=steps, rounds=rounds, backend=backend)
-    return subprocess.Popen([sys.executable, "-c", code], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
-                            env=env)
+    return checkout_child(code, src, ready=False)
 
 
 def main() -> int:

@@ -32,6 +32,8 @@ import sys
 import time
 from pathlib import Path
 
+from _bench2d import checkout_child
+
 HERE = Path(__file__).resolve().parent
 
 CHILD = r"""
@@ -78,12 +80,7 @@ for line in sys.stdin:
 
 
 def child(src: str, backend: str, t_end: float) -> subprocess.Popen:
-    env = dict(os.environ, PYTHONPATH=src)
-    code = CHILD.format(backend=backend, here=str(HERE), t_end=t_end)
-    p = subprocess.Popen([sys.executable, "-c", code], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
-                         env=env)
-    assert p.stdout.readline().strip() == "ready"
-    return p
+    return checkout_child(CHILD.format(backend=backend, here=str(HERE), t_end=t_end), src)
 
 
 def main() -> int:
