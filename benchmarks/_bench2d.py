@@ -88,6 +88,49 @@ def checkout_child(code: str, src: str, *, ready: bool = True) -> subprocess.Pop
     return p
 
 
+def paired_rounds(procs: dict, cases: list[str], rounds: int, *, discard: int = 0) -> dict:
+    """Interleaved rounds over the children ``procs`` (name -> :func:`checkout_child`): each round sends every case's
+    name to each child in turn and reads its one-line JSON answer; the first ``discard`` rounds are warm-ups and
+    dropped.  Closes the children; returns {case: {name: [answer of each kept round]}}."""
+    out = {c: {k: [] for k in procs} for c in cases}
+    for round_ in range(rounds + discard):
+        for c in cases:
+            for name, p in procs.items():
+                p.stdin.write(c + "\n")
+                p.stdin.flush()
+                answer = json.loads(p.stdout.readline())
+                if round_ >= discard:
+                    out[c][name].append(answer)
+    for p in procs.values():
+        p.stdin.close()
+        p.wait()
+    return out
+
+
+def ab_session(start, base_src: str, cases: list[str], rounds: int, *, discard: int = 0) -> tuple[dict, str]:
+    """Start the children of the other checkout (``base_src``) and of this one with ``start(src)``, one at a time
+    (each compiles or loads its kernels), run :func:`paired_rounds`, and return its answers with a header line:
+    the machine, the time, the load before and after, the rounds."""
+    import platform
+
+    started = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
+    load = os.getloadavg()[0]
+    this_src = str(Path(__file__).resolve().parent.parent / "src")
+    procs = {}
+    for name, src in (("base", base_src), ("this", this_src)):
+        procs[name] = start(src)
+    out = paired_rounds(procs, cases, rounds, discard=discard)
+    header = (f"# {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs, {started}, "
+              f"load {load:.2f} before / {os.getloadavg()[0]:.2f} after, {rounds} rounds")
+    return out, header
+
+
+def same_results(base: list[dict], this: list[dict]) -> bool:
+    """Whether every round of both checkouts gave one and the same ``digest`` (the results byte for byte)."""
+    digests = {r["digest"] for r in base}
+    return len(digests) == 1 and digests == {r["digest"] for r in this}
+
+
 def positive_int_list(text: str) -> list[int]:
     try:
         values = [int(v) for v in text.split(",") if v.strip()]

@@ -20,16 +20,12 @@ results (t, steps, h, u, v, moved, outflow) are equal byte for byte.
 from __future__ import annotations
 
 import argparse
-import json
-import os
-import platform
 import statistics
 import subprocess
 import sys
-import time
 from pathlib import Path
 
-from _bench2d import checkout_child
+from _bench2d import ab_session, checkout_child, same_results
 
 HERE = Path(__file__).resolve().parent
 
@@ -99,29 +95,13 @@ def main() -> int:
                     help="the one-core kernel (the default) or the parallel one (all of Numba's threads)")
     args = ap.parse_args()
     cases = [c for c in args.cases.split(",") if c]
-    this = str(HERE.parent / "src")
-    started = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
-    load = os.getloadavg()[0]
-    procs = {}
-    for name, src in (("base", args.base), ("this", this)):  # one at a time: each compiles or loads its kernels
-        procs[name] = child(src, args.backend)
-    out = {c: {k: [] for k in procs} for c in cases}
-    for _ in range(args.rounds):
-        for c in cases:
-            for name, p in procs.items():
-                p.stdin.write(c + "\n")
-                p.stdin.flush()
-                out[c][name].append(json.loads(p.stdout.readline()))
-    for p in procs.values():
-        p.stdin.close()
-        p.wait()
-    print(f"# {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs, {started}, "
-          f"load {load:.2f} before / {os.getloadavg()[0]:.2f} after, {args.rounds} rounds, {args.backend}")
+    out, header = ab_session(lambda src: child(src, args.backend), args.base, cases, args.rounds)
+    print(f"{header}, {args.backend}")
     for c in cases:
         base, this_ = out[c]["base"], out[c]["this"]
-        med = {k: {q: statistics.median(r[q] for r in out[c][k]) for q in ("wall", "cpu")} for k in procs}
+        med = {k: {q: statistics.median(r[q] for r in out[c][k]) for q in ("wall", "cpu")} for k in out[c]}
         ratios = [b["wall"] / t["wall"] for b, t in zip(base, this_)]
-        same = {r["digest"] for r in base} == {r["digest"] for r in this_} and len({r["digest"] for r in base}) == 1
+        same = same_results(base, this_)
         print(f"{c}: stepping {med['base']['wall']:.3f} s (base) / {med['this']['wall']:.3f} s (this) = "
               f"{med['base']['wall'] / med['this']['wall']:.3f}x (per round {min(ratios):.3f}-{max(ratios):.3f}); "
               f"whole-run CPU {med['base']['cpu']:.3f} / {med['this']['cpu']:.3f} s; steps {this_[0]['steps']} "

@@ -23,16 +23,12 @@ the steps, and whether the two results (t, steps, h, u, v, moved, outflow) are e
 from __future__ import annotations
 
 import argparse
-import json
-import os
-import platform
 import statistics
 import subprocess
 import sys
-import time
 from pathlib import Path
 
-from _bench2d import checkout_child
+from _bench2d import ab_session, checkout_child, same_results
 
 HERE = Path(__file__).resolve().parent
 
@@ -93,32 +89,14 @@ def main() -> int:
                     help="the compiled operator (the default) or its numpy twin")
     args = ap.parse_args()
     cases = [c for c in args.cases.split(",") if c]
-    this = str(HERE.parent / "src")
-    started = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
-    load = os.getloadavg()[0]
-    procs = {}
-    for name, src in (("base", args.base), ("this", this)):  # one at a time: each compiles or loads its kernels
-        procs[name] = child(src, args.backend, args.t_end)
-    out = {c: {k: [] for k in procs} for c in cases}
-    for round_ in range(args.rounds + 1):
-        for c in cases:
-            for name, p in procs.items():
-                p.stdin.write(c + "\n")
-                p.stdin.flush()
-                answer = json.loads(p.stdout.readline())
-                if round_:
-                    out[c][name].append(answer)
-    for p in procs.values():
-        p.stdin.close()
-        p.wait()
-    print(f"# {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs, {started}, "
-          f"load {load:.2f} before / {os.getloadavg()[0]:.2f} after, {args.rounds} rounds, {args.backend}, "
-          f"point to {args.t_end} s")
+    out, header = ab_session(lambda src: child(src, args.backend, args.t_end), args.base, cases, args.rounds,
+                             discard=1)
+    print(f"{header}, {args.backend}, point to {args.t_end} s")
     for c in cases:
         base, this_ = out[c]["base"], out[c]["this"]
-        med = {k: {q: statistics.median(r[q] for r in out[c][k]) for q in ("wall", "cpu")} for k in procs}
+        med = {k: {q: statistics.median(r[q] for r in out[c][k]) for q in ("wall", "cpu")} for k in out[c]}
         ratios = [b["cpu"] / t["cpu"] for b, t in zip(base, this_)]
-        same = {r["digest"] for r in base} == {r["digest"] for r in this_} and len({r["digest"] for r in base}) == 1
+        same = same_results(base, this_)
         print(f"{c}: whole-run CPU {med['base']['cpu']:.3f} s (base) / {med['this']['cpu']:.3f} s (this), paired "
               f"ratio {statistics.median(ratios):.2f}x (per round {min(ratios):.2f}-{max(ratios):.2f}); stepping "
               f"wall {med['base']['wall']:.3f} / {med['this']['wall']:.3f} s; steps {this_[0]['steps']} "
