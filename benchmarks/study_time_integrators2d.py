@@ -1,6 +1,7 @@
 """Would another SSP Runge–Kutta scheme reach PyClaw's accuracy on the radial dam break in less work (issue 22)?
 
     python benchmarks/study_time_integrators2d.py [--sizes 100,200] [--limiter superbee] [--json out.json]
+    python benchmarks/study_time_integrators2d.py --case point     # the paper's problem: Heun and SSP-RK(4,3)
 
 The 2-D counterpart of ``study_time_integrators.py`` (a study, not a feature: ``simulate2d`` steps with SSP-RK2).
 Each scheme is written in Shu–Osher form as forward-Euler stages of the package's own 2-D stage, the numpy twin
@@ -21,6 +22,11 @@ steps, stages (one stage is one pass of the kernel over the grid: the cost) and 
 Heun's: stages × N² scaled to the N at which the scheme's L1 equals Heun's at that N, with L1 ∝ N^-r and r
 measured from Heun's two sizes, so the ratio is (stages / Heun's stages) × (L1 / Heun's L1)^(3/r).
 Deterministic: no clocks.
+
+``--case point`` runs Heun and SSP-RK(4,3) on the default point failure of ``simulate2d`` (to 0.2 s, at 120 × 60
+and 240 × 120 cells) and gives their L1(h) against Heun on the compiled kernel at 4× the cells (960 × 480,
+averaged over 4 × 4 and 8 × 8 blocks): the same comparison on the paper's problem, where there is no exact
+solution.
 """
 
 from __future__ import annotations
@@ -56,28 +62,28 @@ def shu_osher(name: str) -> tuple[float, tuple[float, ...]]:
     return 1.0 / (s - 1), (0.0,) * (s - 1) + (1.0 / s,)
 
 
-def run(n: int, name: str, fraction: float, limiter: str | None, reference, t_final: float = T_FINAL) -> dict:
-    """One run of the radial dam break at N × N with the scheme ``name``, each Euler stage ``fraction`` of the
-    package's step."""
+def step_to(problem, state: np.ndarray, t_final: float, name: str, fraction: float, limiter: str | None) -> tuple:
+    """Step ``state`` ((h, hu, hv) stacked) of ``problem`` from 0 to ``t_final`` with the scheme ``name``, each Euler
+    stage ``fraction`` of the package's step; returns (h, steps)."""
     from retrogressive.solver2d import default_options_2d
     from retrogressive.solver2d import kernels_numpy as K
     from retrogressive.solver2d.stepper import pack_params_2d
 
-    problem, h0 = R.ours_problem(n)
     options = default_options_2d(backend="numpy", **({"limiter": limiter} if limiter else {}))
     params = pack_params_2d(problem, options)
     codes, inflow = problem.boundary_codes, problem.inflow_table
     tau, c = shu_osher(name)
-    shape = (n + 4, n + 4)
+    ny, nx = state.shape[1:]
+    shape = (ny + 4, nx + 4)
     hp, mxp, myp = np.zeros(shape), np.zeros(shape), np.zeros(shape)
-    hold = np.zeros((n, n), dtype=np.bool_)
-    u0 = np.stack([h0, np.zeros_like(h0), np.zeros_like(h0)])  # (h, mx, my) at the step's start
+    hold = np.zeros((ny, nx), dtype=np.bool_)
+    u0 = state.copy()  # (h, mx, my) at the step's start
     y = u0.copy()
     e = np.empty_like(u0)
-    inner = (slice(2, n + 2), slice(2, n + 2))
-    t, t_stop, steps = 0.0, t_final, 0
-    while t < t_stop:
-        euler = (t_stop - t) * tau  # the first stage caps it by the step rule (then scaled by ``fraction``)
+    inner = (slice(2, ny + 2), slice(2, nx + 2))
+    t, steps = 0.0, 0
+    while t < t_final:
+        euler = (t_final - t) * tau  # the first stage caps it by the step rule (then scaled by ``fraction``)
         for i, weight in enumerate(c):
             hp[inner], mxp[inner], myp[inner] = y
             if i == 0:
@@ -93,24 +99,92 @@ def run(n: int, name: str, fraction: float, limiter: str | None, reference, t_fi
         u0 = y
         dt = euler / tau
         steps += 1
-        t = t_stop if dt >= t_stop - t else t + dt
-    h = u0[0]
+        t = t_final if dt >= t_final - t else t + dt
+    return u0[0], steps
+
+
+def run(n: int, name: str, fraction: float, limiter: str | None, reference, t_final: float = T_FINAL) -> dict:
+    """One run of the radial dam break at N × N with the scheme ``name``, each Euler stage ``fraction`` of the
+    package's step."""
+    problem, h0 = R.ours_problem(n)
+    h, steps = step_to(problem, np.stack([h0, np.zeros_like(h0), np.zeros_like(h0)]), t_final, name, fraction,
+                       limiter)
     ok = bool(np.all(np.isfinite(h)) and h.min() >= 0.0)
     return {"name": name, "N": n, "l1_h": R.l1_error(h, reference) if ok else None, "steps": steps,
-            "stages": steps * len(c), "min_h": float(h.min())}
+            "stages": steps * len(shu_osher(name)[1]), "min_h": float(h.min())}
+
+
+def point_failure(cells_x: int, t_final: float):
+    """The default point failure of ``simulate2d`` (60 mm × 30 mm, 1 mm at 27.5°) at cells_x × cells_x / 2 cells:
+    (problem, h, u, v)."""
+    from retrogressive.cases2d import PointFailureCase
+
+    case = PointFailureCase(t_end=t_final, cells_x=cells_x, cells_y=cells_x // 2)
+    h, u, v = case.initial_state()
+    return case.problem, h, u, v
+
+
+def run_point(sizes: list[int], t_final: float, reference_factor: int) -> list[dict]:
+    """Heun and SSP-RK(4,3) on the default point failure at each cells_x of ``sizes``, their L1(h) against Heun on
+    the compiled kernel at ``reference_factor`` times the finest cells_x (cell averages over the blocks)."""
+    from retrogressive.solver2d import default_options_2d, simulate2d
+
+    fine = reference_factor * max(sizes)
+    problem, h, u, v = point_failure(fine, t_final)
+    reference = simulate2d(problem, h_init=h, u_init=u, v_init=v, t_end=t_final, options=default_options_2d()).h
+    records = []
+    for n in sizes:
+        if fine % n:
+            raise SystemExit(f"--sizes: each must divide the reference's {fine} cells")
+        f = fine // n
+        ref = reference.reshape(reference.shape[0] // f, f, reference.shape[1] // f, f).mean(axis=(1, 3))
+        problem, h0, u0, v0 = point_failure(n, t_final)
+        state = np.stack([h0, h0 * u0, h0 * v0])
+        area = problem.grid.dx * problem.grid.dy
+        for name in ("ssp(2,2)", "ssp(4,3)"):
+            h, steps = step_to(problem, state, t_final, name, 1.0, None)
+            records.append({"name": name, "N": n, "l1_h": float(np.abs(h - ref).sum() * area), "steps": steps,
+                            "stages": steps * len(shu_osher(name)[1])})
+    return records
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--sizes", type=positive_int_list, default=[100, 200], help="N of the N x N grids, at least two (default 100,200)")
+    ap.add_argument("--case", choices=["radial", "point"], default="radial",
+                    help="radial: PyClaw's radial dam break against its exact reference (default); point: the default "
+                         "point failure of simulate2d, Heun and SSP-RK(4,3) against Heun at --reference-factor x the "
+                         "finest grid")
+    ap.add_argument("--reference-factor", type=int, default=4, help="point: the reference's refinement (default 4)")
+    ap.add_argument("--sizes", type=positive_int_list, default=None,
+                    help="radial: N of the N x N grids, at least two (default 100,200); point: cells downslope "
+                         "(default 120,240)")
     ap.add_argument("--limiter", choices=["minmod", "superbee"], default="superbee",
                     help="the slope limiter (default superbee, the benchmark's better method)")
-    ap.add_argument("--t-final", type=float, default=T_FINAL, help=f"final time (default {T_FINAL}, the benchmark's)")
+    ap.add_argument("--t-final", type=float, default=None,
+                    help=f"final time (radial: default {T_FINAL}, the benchmark's; point: default 0.2)")
     ap.add_argument("--reference-dr", type=float, default=None,
                     help="Δr of the radial reference (default the benchmark's, 2.5e-4; coarser for a quick look)")
     ap.add_argument("--json", type=Path, default=None, help="also write every record to this JSON file")
     args = ap.parse_args(argv)
-    sizes = args.sizes
+    if args.case == "point":
+        sizes = args.sizes or [120, 240]
+        t_final = 0.2 if args.t_final is None else args.t_final
+        if not 0.0 < t_final <= 0.35 or args.reference_factor < 2 or min(sizes) < 20:
+            ap.error("point: --t-final in (0, 0.35], --reference-factor >= 2, --sizes each >= 20")
+        records = run_point(sizes, t_final, args.reference_factor)
+        print(f"default point failure to t = {t_final} s; reference: Heun (numba) at {args.reference_factor * max(sizes)} "
+              f"cells downslope")
+        print("| scheme | cells_x | L1(h) [m³] | steps | stages | L1 / Heun's |")
+        print("|---|---:|---:|---:|---:|---:|")
+        for r in records:
+            heun = next(q for q in records if q["N"] == r["N"] and q["name"] == "ssp(2,2)")
+            print(f"| {r['name']} | {r['N']} | {r['l1_h']:.4e} | {r['steps']} | {r['stages']} | "
+                  f"{r['l1_h'] / heun['l1_h']:.4f} |")
+        if args.json:
+            args.json.write_text(json.dumps({"case": "point", "t_final": t_final, "records": records}, indent=1) + "\n")
+        return 0
+    sizes = args.sizes or [100, 200]
+    args.t_final = T_FINAL if args.t_final is None else args.t_final
     if len(sizes) < 2 or min(sizes) < 20:
         ap.error(f"--sizes {','.join(map(str, sizes))}: give at least two sizes, each >= 20")
     if not 0.0 < args.t_final <= T_FINAL:

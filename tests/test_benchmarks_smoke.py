@@ -187,6 +187,12 @@ def test_study_time_integrators2d_runs_and_its_heun_is_the_packages(tmp_path):
     bad = subprocess.run([sys.executable, str(BENCH / "study_time_integrators2d.py"), "--t-final", "3"],
                          capture_output=True, text=True, cwd=tmp_path, timeout=120)
     assert bad.returncode == 2 and "--t-final" in bad.stderr
+    point = tmp_path / "point.json"
+    run_script([str(BENCH / "study_time_integrators2d.py"), "--case", "point", "--sizes", "40", "--reference-factor",
+                "2", "--t-final", "0.02", "--json", str(point)], tmp_path)
+    records = json.loads(point.read_text())["records"]
+    assert [(r["name"], r["N"]) for r in records] == [("ssp(2,2)", 40), ("ssp(4,3)", 40)]
+    assert all(r["l1_h"] > 0 and r["stages"] == 2 * r["steps"] * (1 + (r["name"] == "ssp(4,3)")) for r in records)
 
 
 def test_bench_fig7_wave_speed_runs(tmp_path):
