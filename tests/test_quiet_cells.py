@@ -128,11 +128,11 @@ def test_skipping_quiet_cells_changes_no_bit_on_random_layers(zeta, h0, x0, y0, 
 
 
 # --- The quiet cells kept from one call of advance to the next -------------------------------------
-def _run_split(backend, problem, h, u, v, steps, *, forget, options=None, edit=None):
+def _run_split(backend, problem, h, u, v, steps, *, forget, options=None, edit=None, reloads=None):
     """``steps`` steps in many short calls of the kernel (1, 2, 3 or 5 steps each, stopping also at every 2.5 ms,
     as callback stops do); ``forget``: each call starts afresh (the behaviour before the memo).  ``edit(call, state,
-    codes, inflow, work)`` may change the state, codes or inflow table between calls.  The final state and the number of
-    calls that resumed."""
+    codes, inflow, work)`` may change the state, codes or inflow table between calls; ``reloads`` (a list) collects
+    the calls that resumed and reloaded edited cells.  The final state and the number of calls that resumed."""
     module, parallel = KERNELS[backend]
     params = pack_params_2d(problem, options or default_options_2d())
     codes, inflow = problem.boundary_codes, problem.inflow_table
@@ -148,6 +148,8 @@ def _run_split(backend, problem, h, u, v, steps, *, forget, options=None, edit=N
         if forget:
             kernels_numba.forget_quiet_cells(work)
         resumed += kernels_numba.will_resume(hh, mx, my, work, params, codes, inflow)
+        if reloads is not None and kernels_numba.will_reload(hh, mx, my, work, params, codes, inflow):
+            reloads.append(calls)
         k = math.floor(t / 2.5e-3) + 1
         k += 1 if k * 2.5e-3 <= t else 0  # t may lie a rounding above a stop
         t_stop = k * 2.5e-3
@@ -216,9 +218,10 @@ def _edit_the_inflow(call, state, codes, inflow, work, initial):
 @pytest.mark.parametrize("case, edit",
                          [("point retrogressive", _edit_a_quiet_cell), ("inflow sides", _edit_the_inflow)],
                          ids=["state", "inflow"])
-def test_a_call_after_an_edit_starts_afresh(case, edit, backend):
-    """An edit of the state (even in a cell that no stage would update, even -0.0 for 0.0), a new inflow state and a
-    shut inflow side each make the next call start afresh, so the run is the one whose calls all start afresh."""
+def test_a_call_after_an_edit_gives_the_run_whose_calls_start_afresh(case, edit, backend):
+    """An edit of the state (even in a cell that no stage would update, even -0.0 for 0.0) makes the next call
+    reload the edited cells and update them and their stencils; a new inflow state and a shut inflow side make it
+    start afresh.  Either way the run is, bit for bit, the one whose calls all start afresh."""
     problem, h, u, v = _layer(**CASES[case])
     events = []
 
@@ -228,9 +231,13 @@ def test_a_call_after_an_edit_starts_afresh(case, edit, backend):
 
     fresh, calls, _ = _run_split(backend, problem, h, u, v, 300, forget=True, edit=editing)
     assert events == [30, 60] and calls > 60
-    kept, calls_kept, resumed = _run_split(backend, problem, h, u, v, 300, forget=False, edit=editing)
+    reloads = []
+    kept, calls_kept, resumed = _run_split(backend, problem, h, u, v, 300, forget=False, edit=editing, reloads=reloads)
     _assert_identical(fresh, kept)
-    assert calls_kept == calls and resumed == calls - 1 - 2
+    if edit is _edit_a_quiet_cell:
+        assert calls_kept == calls and resumed == calls - 1 and reloads == [30, 60]
+    else:
+        assert calls_kept == calls and resumed == calls - 1 - 2 and reloads == []
 
 
 @pytest.mark.parametrize("backend", list(KERNELS))

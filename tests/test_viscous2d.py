@@ -273,6 +273,40 @@ def test_point_failure_mass_balances_and_the_backends_agree_with_the_term_on(for
     assert np.array_equal(on.h[:, :2], off.h[:, :2]) and not on.moved[:, :2].any()
 
 
+@pytest.mark.parametrize("backend", ["numba", "numba-parallel"])
+def test_viscous_calls_that_reload_the_edited_cells_give_the_calls_started_afresh(backend, monkeypatch):
+    """The viscous step edits (hu, hv) after every step, so each call of the kernel reloads the cells it edited and
+    keeps its quiet cells (kernels_numba, "Quiet cells kept from one call to the next"); forcing every call to
+    start afresh, as before, gives the same run bit for bit."""
+    from retrogressive.solver2d import kernels_numba, kernels_numba_parallel
+
+    module = kernels_numba if backend == "numba" else kernels_numba_parallel
+    real = module.advance
+    resumed = []
+
+    def counting(*args):
+        work = args[4:4 + len(kernels_numba.work_arrays((2, 2)))]
+        resumed.append(kernels_numba.will_resume(args[0], args[1], args[2], work, *args[-3:]))
+        return real(*args)
+
+    monkeypatch.setattr(module, "advance", counting)
+    kept = _point(True, backend=backend, nx=96, ny=48, t_end=0.05)
+    assert sum(resumed) >= kept.steps - 1 > 20  # every call of the run but its first resumed, reloading what it edited
+    calls = []
+
+    def afresh(*args):
+        kernels_numba.forget_quiet_cells(args[4:])  # the work arrays follow (h, mx, my, moved)
+        calls.append(1)
+        return real(*args)
+
+    monkeypatch.setattr(module, "advance", afresh)
+    fresh = _point(True, backend=backend, nx=96, ny=48, t_end=0.05)
+    assert len(calls) == fresh.steps > 20 and fresh.steps == kept.steps
+    for name in ("h", "u", "v", "moved"):
+        assert getattr(kept, name).tobytes() == getattr(fresh, name).tobytes(), name
+    assert kept.mass_out == fresh.mass_out
+
+
 def test_the_static_test_includes_the_viscous_traction():
     """A held cell next to a fast moving band: released (friction acting on the excess) exactly when
     |drive + traction| > g h cos ζ μ_start(h), and the release rule is the one written in (3.8)."""

@@ -640,10 +640,15 @@ def skips_quiet_cells(params, codes):
 # call resumes where the last one stopped when the work arrays still hold what that call left and nothing
 # the steps read has changed since: the memo (an int64 work array of MEMO_SLOTS) records, at every return
 # but a blow-up, that the work arrays are valid, with the bits of the parameters, the boundary codes and the
-# inflow table of that call; and the state must equal, bit for bit, what the last call left in the padded
-# arrays (its :func:`_store` wrote them into the state, so anything else means someone edited the state:
-# a callback, the viscous step, a caller starting again from another state).  Then the call skips
-# :func:`_load` and :func:`all_active`: the padded state, its cell variables, the first-stage arrays, the
+# inflow table of that call.  The state is compared, bit for bit, with what the last call left in the padded
+# arrays (its :func:`_store` wrote them into the state, so a difference means someone edited the state: a
+# callback, the viscous step after every step, a caller starting again from another state): the cells that
+# differ are reloaded (:func:`reload_row`: the row's interval of them into the padded arrays, with their cell
+# variables) and their interval is added to the last stage's busy cells, so that the next stage updates them and
+# every cell within QUIET_RADIUS of them (a superset of the cells whose stencil they enter, and of the cells an
+# edit can have made busy); a cell outside that box reads, in every stage, what it read at its last update, as
+# within one call, and the arrays of the first stage hold its value for the same reason as there.  Then the call
+# skips :func:`_load` and :func:`all_active`: the padded state, its cell variables, the first-stage arrays, the
 # hold flags, the stored fluxes and face speeds, the cached row speeds and the intervals are exactly those
 # the next step of the last call would have found, had it gone on (each return only copies the padded state
 # out; the memo's inputs are those the steps read besides the state, and ``moved``, ``out`` and t are
@@ -653,10 +658,12 @@ def skips_quiet_cells(params, codes):
 # call taking the same steps would make; against calls that each start afresh it differs only where the skip
 # itself may (docs: a held cell whose driving force lies within a few ulp of its static threshold, which a fresh
 # first stage would test again at the new dt), and tests/test_quiet_cells.py finds them equal byte for byte.
-# Otherwise (the first call with these work arrays, a blow-up, an inflow side shut, a state edited, other
-# parameters; or no skip: a periodic side or ACTIVE_SET 0) the call starts afresh as before.  The comparisons
-# read the state and its padded copy once (less than the copy and the cell variables of :func:`_load` they
-# spare), and compare bits, so that -0.0 against 0.0 or a NaN count as a change.  Parameter vectors longer than
+# Otherwise (the first call with these work arrays, a blow-up, an inflow side shut, other parameters; or no
+# skip: a periodic side or ACTIVE_SET 0) the call starts afresh as before.  The comparisons read the state and
+# its padded copy once (less than the copy and the cell variables of :func:`_load` they spare), and compare
+# bits, so that -0.0 against 0.0 or a NaN count as a change; tests/test_quiet_cells.py edits a quiet cell far
+# from the moving ones and a 0.0 into -0.0, tests/test_viscous2d.py runs the viscous step, and both find the run
+# equal, byte for byte, to the one whose calls all start afresh.  Parameter vectors longer than
 # the memo holds (MEMO_SLOTS - MEMO_HEAD: an own law with hundreds of values) are never resumed.
 MEMO_SLOTS = 256
 MEMO_HEAD = 26
@@ -728,12 +735,53 @@ def _state_changed(h, mx, my, hp, mxp, myp):
     return False
 
 
+@nb.njit(**_JIT)
+def reload_row(h, mx, my, hp, mxp, myp, up, vp, busy, j, eps, recon):
+    """Row j of the state differs from its padded copy: copy the interval [first, last] of the cells that differ in
+    any bit into the padded arrays, with their cell variables, and add it to busy[j] (see "Quiet cells kept from
+    one call to the next")."""
+    r = j + 2
+    n = h.shape[1]
+    a0, b0 = h[j].view(np.int64), hp[r, 2:2 + n].view(np.int64)
+    a1, b1 = mx[j].view(np.int64), mxp[r, 2:2 + n].view(np.int64)
+    a2, b2 = my[j].view(np.int64), myp[r, 2:2 + n].view(np.int64)
+    first = n
+    last = -1
+    for i in range(n):
+        if (a0[i] != b0[i]) | (a1[i] != b1[i]) | (a2[i] != b2[i]):
+            first = min(first, i)
+            last = i
+    for i in range(first, last + 1):
+        hp[r, 2 + i] = h[j, i]
+        mxp[r, 2 + i] = mx[j, i]
+        myp[r, 2 + i] = my[j, i]
+    row_cell_variables(hp, mxp, myp, up, vp, r, 2 + first, 3 + last, eps, recon)
+    busy[j, 0], busy[j, 1] = _hull(busy[j, 0], busy[j, 1], first, last + 1)
+
+
+@nb.njit(**_JIT)
+def _reload_changed(h, mx, my, hp, mxp, myp, up, vp, busy, params):
+    """:func:`reload_row` for every row of the state that differs from the padded arrays; returns how many did."""
+    eps = params[EPS]
+    recon = int(params[RECON])
+    rows = 0
+    for j in range(h.shape[0]):
+        if row_differs(h, mx, my, hp, mxp, myp, j):
+            reload_row(h, mx, my, hp, mxp, myp, up, vp, busy, j, eps, recon)
+            rows += 1
+    return rows
+
+
 def will_resume(h, mx, my, work: tuple, params, codes, inflow) -> bool:
     """Whether a call of :func:`advance` with these arguments would resume where the last call with ``work``
-    stopped (for tests and benchmarks)."""
+    stopped, reloading the cells of the state edited since (for tests and benchmarks)."""
+    return bool(skips_quiet_cells(params, codes) and same_inputs(work[MEMO_INDEX], params, codes, inflow))
+
+
+def will_reload(h, mx, my, work: tuple, params, codes, inflow) -> bool:
+    """Whether such a call would also reload cells of the state that were edited since the last call (for tests)."""
     hp, mxp, myp = work[0], work[1], work[2]
-    return bool(skips_quiet_cells(params, codes) and same_inputs(work[MEMO_INDEX], params, codes, inflow)
-                and not _state_changed(h, mx, my, hp, mxp, myp))
+    return will_resume(h, mx, my, work, params, codes, inflow) and bool(_state_changed(h, mx, my, hp, mxp, myp))
 
 
 def forget_quiet_cells(work: tuple) -> None:
@@ -763,9 +811,9 @@ def forget_quiet_cells(work: tuple) -> None:
 
 
 @nb.njit(inline="always", **_JIT)
-def heun_steps(load, stage, store, changed, state, work, out, t, t_stop, max_steps, params, codes, inflow):
-    """The SSP-RK2 steps of :func:`advance`, with the passes ``load``, ``stage``, ``store`` and the state
-    comparison ``changed`` given: this module's (one core) or :mod:`.kernels_numba_parallel`'s; ``state`` =
+def heun_steps(load, stage, store, reload, state, work, out, t, t_stop, max_steps, params, codes, inflow):
+    """The SSP-RK2 steps of :func:`advance`, with the passes ``load``, ``stage``, ``store`` and the reload of
+    edited cells ``reload`` given: this module's (one core) or :mod:`.kernels_numba_parallel`'s; ``state`` =
     (h, mx, my, moved), ``work`` the work arrays of :func:`advance` in order (see "Quiet cells kept from one call
     to the next" and "The two stages of a step, without copies" above)."""
     h, mx, my, moved = state
@@ -775,8 +823,8 @@ def heun_steps(load, stage, store, changed, state, work, out, t, t_stop, max_ste
     act, busy1, busy2 = spans[0], spans[1], spans[2]
     skip = skips_quiet_cells(params, codes)
     resume = skip and same_inputs(memo, params, codes, inflow)
-    if resume:
-        resume = not changed(h, mx, my, hp, mxp, myp)
+    if resume and reload(h, mx, my, hp, mxp, myp, up, vp, busy2, params) > 0:
+        expand_busy(busy1, busy2, act, nx)  # the edited cells and their stencils join the next stage's cells
     memo[0] = 0  # invalid until this call returns (a blow-up leaves it so)
     if not resume:
         all_active(act, nx)
@@ -823,8 +871,8 @@ def advance(h, mx, my, moved, hp, mxp, myp, up, vp, h1, mx1, my1, hold, fxh, fxm
     the next call resume: "Quiet cells kept from one call to the next" above)."""
     work = (hp, mxp, myp, up, vp, h1, mx1, my1, hold, fxh, fxm, fxn, fyh, fym, fyn, slopes, speed_x, speed_y,
             row_speed, memo, spans, stage_out)  # one argument: an inlined call takes at most 30
-    return heun_steps(_load, euler_stage, _store, _state_changed, (h, mx, my, moved), work, out, t, t_stop, max_steps,
-                      params, codes, inflow)
+    return heun_steps(_load, euler_stage, _store, _reload_changed, (h, mx, my, moved), work, out, t, t_stop,
+                      max_steps, params, codes, inflow)
 
 
 def work_arrays(shape: tuple[int, int], *, parallel: bool = False) -> tuple:

@@ -19,7 +19,8 @@ from ..solver.cell_physics import law_constants
 from ..solver.kernels_numpy import DX, EPS, G_COS, G_SIN, RECON, SCHEME
 from .kernels_numba import (
     _copy_row, boundary_faces, boundary_outflow, cell_row, cell_variables, fill_ghosts, heun_steps,
-    mass_busy_row, row_cell_variables, row_differs, stage_theta, stage_time_step, x_sweep_row, y_sweep_rows,
+    mass_busy_row, reload_row, row_cell_variables, row_differs, stage_theta, stage_time_step, x_sweep_row,
+    y_sweep_rows,
 )
 from .kernels_numpy import DY, THREADS
 
@@ -141,13 +142,17 @@ def _store(h, mx, my, hp, mxp, myp):
 
 
 @nb.njit(**_JIT)
-def _state_changed(h, mx, my, hp, mxp, myp):
-    """Whether the state differs from the padded arrays' cells (:func:`.kernels_numba._state_changed`), rows in
-    parallel."""
+def _reload_changed(h, mx, my, hp, mxp, myp, up, vp, busy, params):
+    """The cells of the state edited since the last call into the padded arrays, with their cell variables and
+    busy intervals (:func:`.kernels_numba._reload_changed`), rows in parallel; returns how many rows changed."""
+    eps = params[EPS]
+    recon = int(params[RECON])
     rows = 0
     for j in nb.prange(h.shape[0]):
-        rows += row_differs(h, mx, my, hp, mxp, myp, j)
-    return rows > 0
+        if row_differs(h, mx, my, hp, mxp, myp, j):
+            reload_row(h, mx, my, hp, mxp, myp, up, vp, busy, j, eps, recon)
+            rows += 1
+    return rows
 
 
 @nb.njit(**_SERIAL)
@@ -158,5 +163,5 @@ def advance(h, mx, my, moved, hp, mxp, myp, up, vp, h1, mx1, my1, hold, fxh, fxm
     (:func:`.kernels_numba.work_arrays`)."""
     work = (hp, mxp, myp, up, vp, h1, mx1, my1, hold, fxh, fxm, fxn, fyh, fym, fyn, slopes, speed_x, speed_y,
             row_speed, memo, spans, stage_out)  # one argument: an inlined call takes at most 30
-    return heun_steps(_load, euler_stage, _store, _state_changed, (h, mx, my, moved), work, out, t, t_stop, max_steps,
-                      params, codes, inflow)
+    return heun_steps(_load, euler_stage, _store, _reload_changed, (h, mx, my, moved), work, out, t, t_stop,
+                      max_steps, params, codes, inflow)
