@@ -389,7 +389,8 @@ def system_csr_loops(incidence, src, real, sign, data_h, factor, coef_u, coef_v,
     the held cells) and sets ``held_mark`` at each held cell met.  Each row's entries are its columns sorted and
     a repeated column (a cell and its mirror) summed, as scipy's COO → CSR conversion of the numpy twin gives
     them; the sums are exact in any order (the entries of a row and block are ±c for one c).  A held entry's key
-    is block × cells + cell (block 0 = u, 1 = v), which sorts as its column will.  Index arrays are int32, as
+    is block × cells + cell (block 0 = u, 1 = v), which sorts as its column will; a row's entries of both kinds are
+    sorted in one list, the held ones after the moving ones (offset by 2 × moving cells).  Index arrays are int32, as
     scipy makes them (the caller checks that they fit).  The weight is
     ν mean^{3/2} × factor, the mean summed slot by slot."""
     n_families = len(src)
@@ -404,10 +405,9 @@ def system_csr_loops(incidence, src, real, sign, data_h, factor, coef_u, coef_v,
     n_slots = 0
     for f in range(n_families):
         n_slots = max(n_slots, src[f].shape[1])
-    keys = np.empty(n_slots, dtype=np.int64)
+    keys = np.empty(n_slots, dtype=np.int64)  # the entries of one row and block, moving cells' and held cells'
     vals = np.empty(n_slots)
-    hkeys = np.empty(n_slots, dtype=np.int64)
-    hvals = np.empty(n_slots)
+    held_base = 2 * n_free  # a held entry's key is held_base + its own key: after every moving cell's column
     # the entries: at most 2 m per marked row; count the marked rows first
     marks = []
     cap = 0
@@ -454,57 +454,43 @@ def system_csr_loops(incidence, src, real, sign, data_h, factor, coef_u, coef_v,
             weight[n_active] = nu * mean * np.sqrt(mean) * ffactor[r]
             data[n_active] = fdata_uv[r]
             for block in range(2):
-                nk = 0
-                nh = 0
+                n_e = 0
                 for s in range(m):
                     coef = fcu[s] if block == 0 else fcv[s]
                     if coef == 0.0 or not freal[r, s]:
                         continue
                     cell = fsrc[r, s]
-                    value = coef * fsign[r, s]
                     if free_flat[cell]:
                         key = column[cell] + block * n_free
-                        j = nk
-                        while j > 0 and keys[j - 1] > key:  # insertion sort (m <= 4)
-                            keys[j] = keys[j - 1]
-                            vals[j] = vals[j - 1]
-                            j -= 1
-                        keys[j] = key
-                        vals[j] = value
-                        nk += 1
                     elif held_flat[cell]:
                         held_mark[cell] = True
-                        key = block * n_cells + cell
-                        j = nh
-                        while j > 0 and hkeys[j - 1] > key:
-                            hkeys[j] = hkeys[j - 1]
-                            hvals[j] = hvals[j - 1]
-                            j -= 1
-                        hkeys[j] = key
-                        hvals[j] = value
-                        nh += 1
+                        key = held_base + block * n_cells + cell
+                    else:
+                        continue
+                    j = n_e
+                    while j > 0 and keys[j - 1] > key:  # insertion sort (m <= 4), stable
+                        keys[j] = keys[j - 1]
+                        vals[j] = vals[j - 1]
+                        j -= 1
+                    keys[j] = key
+                    vals[j] = coef * fsign[r, s]
+                    n_e += 1
                 i = 0
-                while i < nk:
+                while i < n_e:  # each key once, its values summed; the moving cells' keys come first
                     key = keys[i]
                     x = vals[i]
                     i += 1
-                    while i < nk and keys[i] == key:
+                    while i < n_e and keys[i] == key:
                         x += vals[i]
                         i += 1
-                    f_idx[n_f] = key
-                    f_val[n_f] = x
-                    n_f += 1
-                i = 0
-                while i < nh:
-                    key = hkeys[i]
-                    x = hvals[i]
-                    i += 1
-                    while i < nh and hkeys[i] == key:
-                        x += hvals[i]
-                        i += 1
-                    h_key[n_h] = key
-                    h_val[n_h] = x
-                    n_h += 1
+                    if key < held_base:
+                        f_idx[n_f] = key
+                        f_val[n_f] = x
+                        n_f += 1
+                    else:
+                        h_key[n_h] = key - held_base
+                        h_val[n_h] = x
+                        n_h += 1
             n_active += 1
             f_ptr[n_active] = n_f
             h_ptr[n_active] = n_h
