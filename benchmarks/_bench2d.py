@@ -131,6 +131,17 @@ def same_results(base: list[dict], this: list[dict]) -> bool:
     return len(digests) == 1 and digests == {r["digest"] for r in this}
 
 
+def paired_summary(answers: dict, clock: str) -> dict:
+    """What the A/B scripts print of one case of :func:`ab_session`: the medians of wall and CPU seconds of each
+    checkout, the per-round ratios base / this of ``clock`` ("wall" or "cpu") and those rounds' times, and whether
+    the results are equal byte for byte (:func:`same_results`)."""
+    base, this = answers["base"], answers["this"]
+    median = {k: {q: statistics.median(r[q] for r in answers[k]) for q in ("wall", "cpu")} for k in answers}
+    return {"base": base, "this": this, "median": median, "ratios": [b[clock] / t[clock] for b, t in zip(base, this)],
+            "rounds": " ".join(f"{b[clock]:.3f}/{t[clock]:.3f}" for b, t in zip(base, this)),
+            "same": same_results(base, this)}
+
+
 def positive_int_list(text: str) -> list[int]:
     try:
         values = [int(v) for v in text.split(",") if v.strip()]

@@ -20,12 +20,11 @@ results (t, steps, h, u, v, moved, outflow) are equal byte for byte.
 from __future__ import annotations
 
 import argparse
-import statistics
 import subprocess
 import sys
 from pathlib import Path
 
-from _bench2d import ab_session, checkout_child, same_results
+from _bench2d import ab_session, checkout_child, paired_summary
 
 HERE = Path(__file__).resolve().parent
 
@@ -98,16 +97,14 @@ def main() -> int:
     out, header = ab_session(lambda src: child(src, args.backend), args.base, cases, args.rounds)
     print(f"{header}, {args.backend}")
     for c in cases:
-        base, this_ = out[c]["base"], out[c]["this"]
-        med = {k: {q: statistics.median(r[q] for r in out[c][k]) for q in ("wall", "cpu")} for k in out[c]}
-        ratios = [b["wall"] / t["wall"] for b, t in zip(base, this_)]
-        same = same_results(base, this_)
+        p = paired_summary(out[c], "wall")
+        med, ratios = p["median"], p["ratios"]
         print(f"{c}: stepping {med['base']['wall']:.3f} s (base) / {med['this']['wall']:.3f} s (this) = "
               f"{med['base']['wall'] / med['this']['wall']:.3f}x (per round {min(ratios):.3f}-{max(ratios):.3f}); "
-              f"whole-run CPU {med['base']['cpu']:.3f} / {med['this']['cpu']:.3f} s; steps {this_[0]['steps']} "
-              f"(base {base[0]['steps']}), kernel calls {this_[0]['calls']}; results equal byte for byte: {same}")
-        print("  per round wall (base, this):", " ".join(f"{b['wall']:.3f}/{t['wall']:.3f}"
-                                                   for b, t in zip(base, this_)))
+              f"whole-run CPU {med['base']['cpu']:.3f} / {med['this']['cpu']:.3f} s; steps {p['this'][0]['steps']} "
+              f"(base {p['base'][0]['steps']}), kernel calls {p['this'][0]['calls']}; results equal byte for byte: "
+              f"{p['same']}")
+        print("  per round wall (base, this):", p["rounds"])
     return 0
 
 

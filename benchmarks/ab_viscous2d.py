@@ -28,7 +28,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from _bench2d import ab_session, checkout_child, same_results
+from _bench2d import ab_session, checkout_child, paired_summary
 
 HERE = Path(__file__).resolve().parent
 
@@ -93,15 +93,13 @@ def main() -> int:
                              discard=1)
     print(f"{header}, {args.backend}, point to {args.t_end} s")
     for c in cases:
-        base, this_ = out[c]["base"], out[c]["this"]
-        med = {k: {q: statistics.median(r[q] for r in out[c][k]) for q in ("wall", "cpu")} for k in out[c]}
-        ratios = [b["cpu"] / t["cpu"] for b, t in zip(base, this_)]
-        same = same_results(base, this_)
+        p = paired_summary(out[c], "cpu")
+        med, ratios = p["median"], p["ratios"]
         print(f"{c}: whole-run CPU {med['base']['cpu']:.3f} s (base) / {med['this']['cpu']:.3f} s (this), paired "
               f"ratio {statistics.median(ratios):.2f}x (per round {min(ratios):.2f}-{max(ratios):.2f}); stepping "
-              f"wall {med['base']['wall']:.3f} / {med['this']['wall']:.3f} s; steps {this_[0]['steps']} "
-              f"(base {base[0]['steps']}); results equal byte for byte: {same}")
-        print("  per round CPU (base, this):", " ".join(f"{b['cpu']:.3f}/{t['cpu']:.3f}" for b, t in zip(base, this_)))
+              f"wall {med['base']['wall']:.3f} / {med['this']['wall']:.3f} s; steps {p['this'][0]['steps']} "
+              f"(base {p['base'][0]['steps']}); results equal byte for byte: {p['same']}")
+        print("  per round CPU (base, this):", p["rounds"])
     return 0
 
 
